@@ -1,0 +1,162 @@
+"""Outputs that lose nothing: atomic writes, .npz without pickles, JSON sidecars.
+
+Every file is written to a temporary file in the destination directory and renamed into
+place, so an interrupted run (Ctrl-C, a killed process) leaves either the old file or the
+new one, never half of one. Each output ``foo.npz`` / ``foo.mp4`` / ``foo.png`` gets a
+sidecar ``foo.json`` holding the parameters, seed and versions that made it.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import json
+import math
+import os
+import platform
+import sys
+import tempfile
+from collections.abc import Callable, Iterator, Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+
+def _check_writable_dir(directory: Path) -> None:
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ValueError(f"output directory {str(directory)!r} cannot be created: {exc}") from None
+    if not os.access(directory, os.W_OK):
+        raise ValueError(f"output directory {str(directory)!r} is not writable")
+
+
+@contextlib.contextmanager
+def atomic_path(path: str | os.PathLike, *, suffix: str | None = None) -> Iterator[Path]:
+    """Yield a temporary path beside ``path``; rename it onto ``path`` if the block succeeds.
+
+    The temporary file keeps ``path``'s suffix (or ``suffix``) so writers that choose a
+    format by extension (matplotlib, mediapy) still work. On any exception, including
+    KeyboardInterrupt, the temporary file is removed and ``path`` is left untouched.
+    """
+    path = Path(path)
+    _check_writable_dir(path.parent)
+    fd, tmp = tempfile.mkstemp(
+        dir=path.parent, prefix=f".{path.stem}.", suffix=suffix or path.suffix or ".tmp"
+    )
+    os.close(fd)
+    tmp_path = Path(tmp)
+    try:
+        yield tmp_path
+        os.replace(tmp_path, path)
+    except BaseException:
+        tmp_path.unlink(missing_ok=True)
+        raise
+
+
+def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> Path:
+    """Write ``data`` to ``path`` atomically and return the path."""
+    with atomic_path(path) as tmp:
+        tmp.write_bytes(data)
+    return Path(path)
+
+
+def atomic_write_with(path: str | os.PathLike, writer: Callable[[Path], None]) -> Path:
+    """Call ``writer(tmp_path)`` and move the result onto ``path`` atomically."""
+    with atomic_path(path) as tmp:
+        writer(tmp)
+    return Path(path)
+
+
+def to_jsonable(obj: Any) -> Any:
+    """Convert dataclasses, numpy scalars/arrays, Paths and mappings to plain JSON types.
+
+    Non-finite floats become the strings "nan", "inf", "-inf" so the JSON stays standard.
+    """
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        return {f.name: to_jsonable(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
+    if isinstance(obj, Mapping):
+        return {str(k): to_jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [to_jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return to_jsonable(obj.tolist())
+    if isinstance(obj, np.generic):
+        return to_jsonable(obj.item())
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return str(obj)
+    if isinstance(obj, Path):
+        return str(obj)
+    if obj is None or isinstance(obj, (bool, int, float, str)):
+        return obj
+    return repr(obj)
+
+
+def provenance() -> dict[str, str]:
+    """Versions of everything that shapes a result: package, MuJoCo, numpy, Python."""
+    import mujoco
+
+    from hopper_mj import __version__
+
+    return {
+        "hopper_mj": __version__,
+        "mujoco": mujoco.__version__,
+        "numpy": np.__version__,
+        "python": sys.version.split()[0],
+        "platform": platform.platform(),
+        "command": " ".join(sys.argv),
+    }
+
+
+def sidecar_path(path: str | os.PathLike) -> Path:
+    """``foo.npz`` -> ``foo.json`` (the sidecar of an output)."""
+    return Path(path).with_suffix(".json")
+
+
+def write_json(path: str | os.PathLike, payload: Mapping[str, Any]) -> Path:
+    """Write ``payload`` as indented JSON, atomically."""
+    text = json.dumps(to_jsonable(payload), indent=2, sort_keys=True, allow_nan=False)
+    return atomic_write_bytes(path, (text + "\n").encode())
+
+
+def write_sidecar(output: str | os.PathLike, meta: Mapping[str, Any]) -> Path:
+    """Write the JSON sidecar of ``output``: ``meta`` plus :func:`provenance`."""
+    return write_json(sidecar_path(output), {**meta, "provenance": provenance()})
+
+
+def read_json(path: str | os.PathLike) -> dict[str, Any]:
+    """Read a JSON file; a missing file raises ValueError naming it."""
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"file {str(path)!r} does not exist")
+    return json.loads(path.read_text())
+
+
+def save_npz(path: str | os.PathLike, arrays: Mapping[str, np.ndarray], meta: Mapping[str, Any]) -> Path:
+    """Save numeric ``arrays`` to ``path`` (.npz, compressed, no object arrays) atomically,
+    with ``meta`` in the JSON sidecar."""
+    path = Path(path)
+    if path.suffix != ".npz":
+        raise ValueError(f"path={str(path)!r} must end in .npz")
+    clean = {}
+    for key, value in arrays.items():
+        arr = np.asarray(value)
+        if arr.dtype == object:
+            raise ValueError(f"array {key!r} has dtype object; only numeric arrays are saved")
+        clean[key] = arr
+    atomic_write_with(path, lambda tmp: np.savez_compressed(tmp, **clean))
+    write_sidecar(path, meta)
+    return path
+
+
+def load_npz(path: str | os.PathLike) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+    """Load arrays (never pickles) and the sidecar metadata saved by :func:`save_npz`."""
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"file {str(path)!r} does not exist")
+    with np.load(path, allow_pickle=False) as data:
+        arrays = {k: data[k] for k in data.files}
+    side = sidecar_path(path)
+    meta = read_json(side) if side.is_file() else {}
+    return arrays, meta
