@@ -133,7 +133,9 @@ def read_json(path: str | os.PathLike) -> dict[str, Any]:
     return json.loads(path.read_text())
 
 
-def save_npz(path: str | os.PathLike, arrays: Mapping[str, np.ndarray], meta: Mapping[str, Any]) -> Path:
+def save_npz(
+    path: str | os.PathLike, arrays: Mapping[str, np.ndarray], meta: Mapping[str, Any]
+) -> Path:
     """Save numeric ``arrays`` to ``path`` (.npz, compressed, no object arrays) atomically,
     with ``meta`` in the JSON sidecar."""
     path = Path(path)

@@ -92,18 +92,40 @@ SUBSTRATES = MappingProxyType(
     {
         s.name: s
         for s in (
-            Substrate("glass", 0.22, 0.0, 0.0, True, "Table 2, block 0.1 mm above glass",
-                      (0.75, 0.85, 0.9)),
-            Substrate("sandpaper", 0.26, 115e-6, 0.0, True, "Table 2, 120 grit",
-                      (0.55, 0.45, 0.35)),
-            Substrate("cornmeal", 0.0082, 0.45e-3, 0.0, False, "Table 2",
-                      (0.93, 0.78, 0.35)),
-            Substrate("salt", 0.012, 0.375e-3, 0.125e-3, False, "Table 2 (0.25-0.5 mm)",
-                      (0.95, 0.95, 0.95)),
-            Substrate("poppy", 0.012, 0.62e-3, 0.0, False,
-                      "salt's S (Sec. 4.1: similar grain size)", (0.12, 0.13, 0.18)),
-            Substrate("millet", 0.015, 1.95e-3, 0.25e-3, False, "Table 2 (1.7-2.2 mm)",
-                      (0.93, 0.85, 0.55)),
+            Substrate(
+                "glass",
+                0.22,
+                0.0,
+                0.0,
+                True,
+                "Table 2, block 0.1 mm above glass",
+                (0.75, 0.85, 0.9),
+            ),
+            Substrate(
+                "sandpaper", 0.26, 115e-6, 0.0, True, "Table 2, 120 grit", (0.55, 0.45, 0.35)
+            ),
+            Substrate("cornmeal", 0.0082, 0.45e-3, 0.0, False, "Table 2", (0.93, 0.78, 0.35)),
+            Substrate(
+                "salt",
+                0.012,
+                0.375e-3,
+                0.125e-3,
+                False,
+                "Table 2 (0.25-0.5 mm)",
+                (0.95, 0.95, 0.95),
+            ),
+            Substrate(
+                "poppy",
+                0.012,
+                0.62e-3,
+                0.0,
+                False,
+                "salt's S (Sec. 4.1: similar grain size)",
+                (0.12, 0.13, 0.18),
+            ),
+            Substrate(
+                "millet", 0.015, 1.95e-3, 0.25e-3, False, "Table 2 (1.7-2.2 mm)", (0.93, 0.85, 0.55)
+            ),
         )
     }
 )

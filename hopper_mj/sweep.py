@@ -1,0 +1,232 @@
+"""Resumable parameter sweeps over either model, on any ``concurrent.futures.Executor``.
+
+A sweep is a list of points (dicts of keyword arguments) and a module-level function that
+turns one point into a flat dict of results. Each finished point is written at once, atomically,
+to ``<store>/points/<key>.json`` (the key is a hash of the point and the function's name), so
+a sweep interrupted by Ctrl-C or by killing the process restarts where it stopped and never
+recomputes, nor half-writes, a point. :func:`run_sweep` gathers everything into one table
+(``table.csv`` plus the rows as a list of dicts, which ``pandas.DataFrame(rows)`` takes).
+
+Local processes are the default executor. A user who outgrows one machine passes any other
+executor, e.g. ``dask.distributed.Client(...).get_executor()``.
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import importlib
+import io as _io
+import itertools
+import json
+import math
+import os
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from hopper_mj.io import atomic_write_bytes, read_json, to_jsonable, write_json
+
+SCHEMA_VERSION = 1
+
+
+def grid(**axes: Sequence[Any]) -> list[dict[str, Any]]:
+    """The Cartesian product of the given axes as a list of points, last axis fastest.
+
+    ``grid(gamma=[2, 10], alpha_z=[0, 1])`` -> 4 points. Each axis must be a non-empty
+    sequence; ValueError names the axis otherwise.
+    """
+    if not axes:
+        raise ValueError("grid() needs at least one axis, e.g. grid(gamma=[2, 10])")
+    for name, values in axes.items():
+        if isinstance(values, (str, bytes)) or not isinstance(values, Iterable):
+            raise ValueError(f"grid axis {name!r} must be a sequence of values, got {values!r}")
+        if len(list(values)) == 0:
+            raise ValueError(f"grid axis {name!r} is empty")
+    names = list(axes)
+    return [dict(zip(names, combo, strict=True)) for combo in itertools.product(*axes.values())]
+
+
+def function_name(fn: Callable[..., Any]) -> str:
+    """``module:qualname`` of a module-level function (what the store records)."""
+    return f"{fn.__module__}:{fn.__qualname__}"
+
+
+def resolve_function(name: str) -> Callable[..., Any]:
+    """Import ``module:qualname`` back into a function."""
+    module, _, qual = name.partition(":")
+    obj: Any = importlib.import_module(module)
+    for part in qual.split("."):
+        obj = getattr(obj, part)
+    return obj
+
+
+def point_key(fn_name: str, point: Mapping[str, Any]) -> str:
+    """A stable hash of a point and the function that evaluates it (the file's name)."""
+    blob = json.dumps({"fn": fn_name, "point": to_jsonable(point)}, sort_keys=True)
+    return hashlib.sha256(blob.encode()).hexdigest()[:20]
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """What a sweep produced: one row per point (point values then results), in input order.
+
+    ``computed`` counts the points evaluated by this call, ``reused`` those found already
+    stored (from an earlier, perhaps interrupted, run) and ``failed`` the points whose
+    function raised (their error message is in the row's ``error`` column).
+    """
+
+    rows: list[dict[str, Any]]
+    store: Path
+    computed: int
+    reused: int
+    failed: int
+
+    @property
+    def table_path(self) -> Path:
+        return self.store / "table.csv"
+
+    def column(self, name: str) -> list[Any]:
+        """One column of the table, as a list in point order."""
+        if self.rows and name not in self.rows[0]:
+            raise ValueError(
+                f"column {name!r} not in the table; columns: {', '.join(self.rows[0])}"
+            )
+        return [row.get(name) for row in self.rows]
+
+
+def _evaluate(fn_name: str, point: dict[str, Any]) -> dict[str, Any]:
+    """Run one point in a worker; errors are returned as data, never lost."""
+    try:
+        result = resolve_function(fn_name)(**point)
+    except Exception as exc:  # noqa: BLE001 - a failed point is recorded, the sweep goes on
+        return {"error": f"{type(exc).__name__}: {exc}"}
+    if not isinstance(result, Mapping):
+        return {"error": f"TypeError: {fn_name} returned {type(result).__name__}, not a dict"}
+    return dict(result)
+
+
+def _flat(value: Any) -> Any:
+    value = to_jsonable(value)
+    if isinstance(value, (list, dict)):
+        return json.dumps(value)
+    return value
+
+
+def write_table(rows: list[dict[str, Any]], path: Path) -> Path:
+    """Write rows (dicts) as CSV atomically; nested values become JSON strings."""
+    columns: list[str] = []
+    for row in rows:
+        columns.extend(k for k in row if k not in columns)
+    buf = _io.StringIO()
+    writer = csv.DictWriter(buf, fieldnames=columns, lineterminator="\n")
+    writer.writeheader()
+    for row in rows:
+        writer.writerow({k: _flat(v) for k, v in row.items()})
+    return atomic_write_bytes(path, buf.getvalue().encode())
+
+
+def _default_workers() -> int:
+    return max(1, min(len(os.sched_getaffinity(0)), 8))
+
+
+def run_sweep(
+    fn: Callable[..., Mapping[str, Any]],
+    points: Sequence[Mapping[str, Any]],
+    store: str | os.PathLike,
+    *,
+    executor: Executor | None = None,
+    max_workers: int | None = None,
+    progress: bool = True,
+    description: str = "sweep",
+) -> SweepResult:
+    """Evaluate ``fn(**point)`` for every point, storing each result as it finishes.
+
+    ``fn`` must be a module-level function (it is imported by name in the workers).
+    Points already in ``store`` are reused, not recomputed. With ``executor=None`` a local
+    ``ProcessPoolExecutor(max_workers)`` is used (``max_workers=1`` runs in this process,
+    which is what tests and debuggers want). On KeyboardInterrupt pending points are
+    cancelled, everything finished so far is on disk, and the interrupt propagates.
+    """
+    fn_name = function_name(fn)
+    if "<locals>" in fn_name or fn.__name__ == "<lambda>":
+        raise ValueError(f"fn={fn_name} must be a module-level function so workers can import it")
+    points = [dict(p) for p in points]
+    if not points:
+        raise ValueError("points is empty: nothing to sweep")
+    store = Path(store)
+    (store / "points").mkdir(parents=True, exist_ok=True)
+    write_json(
+        store / "sweep.json",
+        {"schema": SCHEMA_VERSION, "function": fn_name, "n_points": len(points)},
+    )
+
+    keys = [point_key(fn_name, p) for p in points]
+    results: dict[str, dict[str, Any]] = {}
+    for key in keys:
+        path = store / "points" / f"{key}.json"
+        if path.is_file():
+            try:
+                results[key] = read_json(path)["result"]
+            except (ValueError, KeyError, json.JSONDecodeError):
+                path.unlink()  # unreadable: recompute (atomic writes make this rare)
+    reused = len(results)
+    todo = [(k, p) for k, p in zip(keys, points, strict=True) if k not in results]
+
+    bar = _progress(len(points), reused, description) if progress else None
+
+    def store_result(key: str, point: dict[str, Any], result: dict[str, Any]) -> None:
+        write_json(
+            store / "points" / f"{key}.json",
+            {"function": fn_name, "point": point, "result": result},
+        )
+        results[key] = result
+        if bar is not None:
+            bar.update(1)
+
+    try:
+        if executor is None and (max_workers or _default_workers()) == 1:
+            for key, point in todo:
+                store_result(key, point, _evaluate(fn_name, point))
+        else:
+            own = executor is None
+            pool = executor or ProcessPoolExecutor(max_workers=max_workers or _default_workers())
+            futures: dict[Future[dict[str, Any]], tuple[str, dict[str, Any]]] = {}
+            try:
+                futures = {pool.submit(_evaluate, fn_name, p): (k, p) for k, p in todo}
+                for fut in as_completed(futures):
+                    key, point = futures[fut]
+                    store_result(key, point, fut.result())
+            except BaseException:
+                for fut in futures:
+                    fut.cancel()
+                if own:
+                    pool.shutdown(wait=False, cancel_futures=True)
+                raise
+            if own:
+                pool.shutdown()
+    finally:
+        if bar is not None:
+            bar.close()
+
+    rows = [{**p, **results[k]} for k, p in zip(keys, points, strict=True)]
+    write_table(rows, store / "table.csv")
+    failed = sum(1 for r in results.values() if "error" in r)
+    return SweepResult(rows=rows, store=store, computed=len(todo), reused=reused, failed=failed)
+
+
+def _progress(total: int, done: int, description: str):
+    from tqdm import tqdm
+
+    return tqdm(total=total, initial=done, desc=description, unit="point", dynamic_ncols=True)
+
+
+def finite_or_nan(value: Any) -> float:
+    """A table cell as float (NaN when missing or not numeric), for plotting."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        return math.nan
+    return v
