@@ -11,7 +11,10 @@ MUJOCO = (
     "control', IROS 2012, pp. 5026-5033."
 )
 
-HOLMES = "P. J. Holmes, 'The dynamics of repeated impacts with a sinusoidally vibrating table', J. Sound Vib. 84 (1982) 173-189."
+HOLMES = (
+    "P. J. Holmes, 'The dynamics of repeated impacts with a sinusoidally vibrating table', "
+    "J. Sound Vib. 84 (1982) 173-189."
+)
 
 
 def cite(*, mujoco: bool = False) -> str:
