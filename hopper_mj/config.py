@@ -1,0 +1,107 @@
+"""Plain TOML configuration files: read, check every key, merge command-line overrides.
+
+A config is a flat table of keyword arguments for :func:`hopper_mj.simulate` (or for
+:class:`reduced.ReducedParams` with ``model = "reduced"``). Shipped examples live in
+``hopper_mj/configs/`` and can be named without their path (``--config poppy_5v5``).
+Nothing in a config is executed: values are TOML numbers, strings and booleans only.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+from typing import Any
+
+SHIPPED_DIR = Path(__file__).parent / "configs"
+
+
+def shipped_configs() -> list[str]:
+    """Names of the example configs that ship with the package."""
+    return sorted(p.stem for p in SHIPPED_DIR.glob("*.toml"))
+
+
+def resolve(path_or_name: str | Path) -> Path:
+    """A config path, or the name of a shipped one; ValueError if neither exists."""
+    path = Path(path_or_name)
+    if path.is_file():
+        return path
+    shipped = SHIPPED_DIR / f"{path_or_name}.toml"
+    if shipped.is_file():
+        return shipped
+    raise ValueError(
+        f"config {str(path_or_name)!r} is neither a file nor a shipped config; "
+        f"shipped: {', '.join(shipped_configs()) or 'none'}"
+    )
+
+
+def load(path_or_name: str | Path, *, allowed: Iterable[str]) -> dict[str, Any]:
+    """Read a TOML config and check that every key is in ``allowed``.
+
+    Raises ValueError naming the file and the offending key (with the allowed keys), or
+    the TOML syntax error with its line.
+    """
+    path = resolve(path_or_name)
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(f"config {str(path)!r} is not valid TOML: {exc}") from None
+    check_keys(data, allowed, where=f"config {str(path)!r}")
+    return data
+
+
+def check_keys(data: Mapping[str, Any], allowed: Iterable[str], *, where: str) -> None:
+    """ValueError for the first key of ``data`` not in ``allowed`` (or a nested table)."""
+    allowed = sorted(set(allowed))
+    for key, value in data.items():
+        if isinstance(value, dict):
+            raise ValueError(f"{where}: [{key}] tables are not used; write keys at top level")
+        if key not in allowed:
+            raise ValueError(f"{where}: unknown key {key!r}; allowed keys: {', '.join(allowed)}")
+
+
+def parse_value(text: str) -> Any:
+    """A command-line ``KEY=VALUE`` value, parsed as a TOML value (bare words as strings)."""
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text
+
+
+def parse_assignments(items: Iterable[str], *, allowed: Iterable[str]) -> dict[str, Any]:
+    """``["alpha_x=0.3", "bed=plane"]`` -> dict, each key checked against ``allowed``."""
+    out: dict[str, Any] = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise ValueError(f"--set {item!r} is not of the form KEY=VALUE")
+        out[key.strip().replace("-", "_")] = parse_value(value.strip())
+    check_keys(out, allowed, where="--set")
+    return out
+
+
+def to_toml(data: Mapping[str, Any]) -> str:
+    """Write a flat mapping of scalars (and lists of scalars) as TOML text."""
+    lines = []
+    for key, value in data.items():
+        lines.append(f"{key} = {_toml_value(value)}")
+    return "\n".join(lines) + "\n"
+
+
+def _toml_value(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, float)):
+        v = float(value)
+        if v != v:
+            return "nan"
+        if v in (float("inf"), float("-inf")):
+            return "inf" if v > 0 else "-inf"
+        return repr(value)
+    if isinstance(value, str):
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    if value is None:
+        return '"none"'
+    return _toml_value(str(value))
