@@ -1,0 +1,282 @@
+"""Gait metrics of a hopping trajectory, as plain functions of arrays (one place for both models).
+
+All quantities are dimensionless (Sec. 4): tau = omega t, lengths in A, velocities in
+A omega. The MuJoCo side converts its SI trajectory and calls :func:`trajectory_metrics`;
+the reduced model's vectorised sweep calls the same building blocks on padded 2D arrays
+(one row per parameter point), so every number is computed by one piece of code.
+
+The module is callable: ``reduced.metrics(traj)`` is :func:`of_trajectory`.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import types
+from typing import Any
+
+import numpy as np
+
+TWO_PI = 2.0 * math.pi
+TRANSIENT_TAU = 10.0
+"""The paper's transient: the speed is fitted for tau > 10 (Fig. traj3 caption)."""
+STROBE_TOL = 0.05
+"""Default tolerance (A and A omega, max-norm) of the stroboscopic period detection.
+
+A period-p orbit of the paper scheme is not exactly periodic: its touchdowns fall on the
+d tau grid, which is incommensurate with 2 pi, so once-per-period samples of (z, vx, vz) of
+a period-1 orbit scatter by O(d tau) (measured spread ~0.01-0.02 at d tau = 0.01,
+docs/reduced_model.md), while distinct branches of a period-2 orbit differ by O(0.1-1).
+Soft-contact (MuJoCo) trajectories may need a larger value."""
+GAIT_PERIOD_MAX = 8
+"""Largest stroboscopic period tested by :func:`gait_period`."""
+
+
+# --- the speed fit -----------------------------------------------------------------------
+def speed_weights(tau: np.ndarray, transient_tau: float = TRANSIENT_TAU) -> np.ndarray:
+    """Weights w with sum(w * x) the least-squares slope of x(tau) over tau > transient_tau.
+
+    w_k = (tau_k - mean) / sum((tau_j - mean)^2) on the fitted samples, 0 elsewhere; they
+    sum to zero, so the slope is independent of the intercept. NaN if < 2 samples qualify.
+    """
+    tau = np.asarray(tau, dtype=float)
+    w = np.zeros_like(tau)
+    sel = tau > transient_tau
+    if np.count_nonzero(sel) < 2:
+        return np.full_like(tau, np.nan)
+    d = tau[sel] - tau[sel].mean()
+    w[sel] = d / np.dot(d, d)
+    return w
+
+
+def mean_speed_fit(tau: np.ndarray, x: np.ndarray, transient_tau: float = TRANSIENT_TAU
+                   ) -> float | np.ndarray:
+    """The paper's mean speed (A omega): slope of a linear fit of x(tau) for tau > 10.
+
+    Sec. 4.1 and the Fig. traj3 caption. ``x`` may carry leading axes (..., T); the slope
+    is returned for each row.
+    """
+    x = np.asarray(x, dtype=float)
+    slope = x @ speed_weights(tau, transient_tau)
+    return float(slope) if np.ndim(slope) == 0 else slope
+
+
+# --- stroboscopic sampling and the gait period ------------------------------------------
+def strobe_times(tau_end: float, *, phi0: float = 0.0, transient_tau: float = TRANSIENT_TAU
+                 ) -> np.ndarray:
+    """Times tau_k = 2 pi k - phi0 (motor phase 0 mod 2 pi), transient_tau < tau_k <= tau_end."""
+    k0 = math.floor((transient_tau + phi0) / TWO_PI) + 1
+    k1 = math.floor((tau_end + phi0) / TWO_PI)
+    t = TWO_PI * np.arange(k0, k1 + 1, dtype=float) - phi0
+    return t[(t > transient_tau) & (t <= tau_end)]
+
+
+def grid_index_weight(tau: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Index i and weight w with tau[i] <= t <= tau[i+1], w = (t - tau[i]) / (tau[i+1] - tau[i])."""
+    tau = np.asarray(tau, dtype=float)
+    i = np.clip(np.searchsorted(tau, t, side="right") - 1, 0, len(tau) - 2)
+    w = (t - tau[i]) / (tau[i + 1] - tau[i])
+    return i, w
+
+
+def lerp(y0: np.ndarray, y1: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """Linear interpolation y0 + w (y1 - y0): the one formula of the strobe samples."""
+    return y0 + w * (y1 - y0)
+
+
+def gait_period(samples: np.ndarray, tol: float = STROBE_TOL, p_max: int = GAIT_PERIOD_MAX
+                ) -> np.ndarray:
+    """Smallest p in 1..p_max with samples[k + p] ~ samples[k] (max-norm <= tol), else 0.
+
+    ``samples`` has shape (..., S, D): S once-per-motor-period samples of D state variables.
+    A period p needs at least 2p samples (the pattern seen twice). Returns an int array of
+    the leading shape (0: irregular, or too few samples).
+    """
+    s = np.asarray(samples, dtype=float)
+    out = np.zeros(s.shape[:-2], dtype=int)
+    n = s.shape[-2]
+    for p in range(1, p_max + 1):
+        if n < 2 * p:
+            break
+        err = np.max(np.abs(s[..., p:, :] - s[..., :-p, :]), axis=(-2, -1))
+        out = np.where((out == 0) & (err <= tol), p, out)
+    return out
+
+
+# --- events and flights --------------------------------------------------------------------
+def contact_from_events(tau: np.ndarray, z: np.ndarray, takeoffs: np.ndarray,
+                        touchdowns: np.ndarray) -> np.ndarray:
+    """Boolean contact state at each tau from the lift-off and touchdown times.
+
+    In contact from a touchdown up to (not including) the next lift-off; a lift-off at the
+    same tau as a touchdown (an immediate relaunch) wins. Before the first event the state is
+    contact if the first event is a lift-off, or, with no events at all, if z[0] <= 0.
+    """
+    tau = np.asarray(tau, dtype=float)
+    to = np.sort(np.asarray(takeoffs, dtype=float))
+    td = np.sort(np.asarray(touchdowns, dtype=float))
+    n_to = np.searchsorted(to, tau, side="right")
+    n_td = np.searchsorted(td, tau, side="right")
+    last_to = np.where(n_to > 0, to[np.maximum(n_to - 1, 0)] if to.size else 0.0, -np.inf)
+    last_td = np.where(n_td > 0, td[np.maximum(n_td - 1, 0)] if td.size else 0.0, -np.inf)
+    if to.size and (not td.size or to[0] <= td[0]):
+        initial = True
+    elif not to.size and not td.size:
+        initial = bool(np.asarray(z)[0] <= 0.0)
+    else:
+        initial = False
+    none_yet = (n_to == 0) & (n_td == 0)
+    return np.where(none_yet, initial, last_td > last_to)
+
+
+def flight_apexes(tau: np.ndarray, z: np.ndarray, takeoffs: np.ndarray,
+                  touchdowns: np.ndarray) -> np.ndarray:
+    """Apex height (A) of each completed flight: max z over lift-off <= tau <= next touchdown.
+
+    One value per lift-off; NaN for a flight still airborne at the end of the record.
+    """
+    tau = np.asarray(tau, dtype=float)
+    z = np.asarray(z, dtype=float)
+    to = np.asarray(takeoffs, dtype=float)
+    td = np.sort(np.asarray(touchdowns, dtype=float))
+    j = np.searchsorted(td, to, side="right")
+    apex = np.full(to.shape, np.nan)
+    for k in range(to.size):
+        if j[k] < td.size:
+            i0 = np.searchsorted(tau, to[k], side="left")
+            i1 = np.searchsorted(tau, td[j[k]], side="right")
+            apex[k] = float(np.max(z[i0:i1])) if i1 > i0 else 0.0
+    return apex
+
+
+def hop_height_stats(apexes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Median and max over the non-NaN apexes of each row of a (..., K) array; 0 if none."""
+    a = np.asarray(apexes, dtype=float)
+    has = np.any(np.isfinite(a), axis=-1)
+    filled = np.where(has[..., None], a, 0.0)
+    return np.nanmedian(filled, axis=-1), np.nanmax(filled, axis=-1)
+
+
+def touchdown_interval(takeoffs: np.ndarray) -> np.ndarray:
+    """Most common interval between successive lift-offs, rounded to whole motor periods.
+
+    ``takeoffs`` is (..., K), NaN-padded at the end of each row. Ties go to the shorter
+    interval. 0 where a row has fewer than two lift-offs.
+    """
+    t = np.atleast_2d(np.asarray(takeoffs, dtype=float))
+    lead = np.asarray(takeoffs).shape[:-1]
+    d = np.rint(np.diff(t, axis=-1) / TWO_PI)
+    valid = np.isfinite(d)
+    vals = np.where(valid, d, 0).astype(int)
+    rows = t.reshape(-1, t.shape[-1]).shape[0]
+    vals2, valid2 = vals.reshape(rows, -1), valid.reshape(rows, -1)
+    counts = np.zeros((rows, (vals2.max() if vals2.size else 0) + 1), dtype=int)
+    r, c = np.nonzero(valid2)
+    np.add.at(counts, (r, vals2[r, c]), 1)
+    out = np.where(valid2.any(axis=-1), np.argmax(counts, axis=-1), 0)
+    return out.reshape(lead)
+
+
+def motor_phase(tau: np.ndarray, phi0: float | np.ndarray = 0.0) -> np.ndarray:
+    """Motor phase (tau + phi0) mod 2 pi, rad (Eq. ddotz)."""
+    return np.mod(np.asarray(tau, dtype=float) + phi0, TWO_PI)
+
+
+def liftoff_phase(takeoffs: np.ndarray, phi0: float | np.ndarray = 0.0) -> np.ndarray:
+    """Median motor phase of the lift-offs of each row of a NaN-padded (..., K) array; NaN if none.
+
+    A plain (not circular) median: with Gamma > 1 lift-off happens near
+    2 pi - arccos(1/Gamma), far from the 0 / 2 pi wrap.
+    """
+    t = np.asarray(takeoffs, dtype=float)
+    ph = motor_phase(t, np.asarray(phi0)[..., None] if np.ndim(phi0) else phi0)
+    has = np.any(np.isfinite(ph), axis=-1)
+    med = np.nanmedian(np.where(has[..., None], ph, 0.0), axis=-1)
+    return np.where(has, med, np.nan)
+
+
+def _pad_row(a: np.ndarray) -> np.ndarray:
+    return np.asarray(a, dtype=float).reshape(1, -1)
+
+
+def trajectory_metrics(
+    tau: np.ndarray,
+    x: np.ndarray,
+    z: np.ndarray,
+    vx: np.ndarray,
+    vz: np.ndarray,
+    *,
+    takeoffs: np.ndarray,
+    touchdowns: np.ndarray,
+    phi0: float = 0.0,
+    transient_tau: float = TRANSIENT_TAU,
+    in_contact: np.ndarray | None = None,
+    strobe_tol: float | None = None,
+) -> dict[str, float | int]:
+    """Gait metrics of one trajectory sampled at increasing (uniform) times ``tau``.
+
+    Inputs are dimensionless: tau = omega t; x, z in A; vx, vz in A omega; ``takeoffs`` and
+    ``touchdowns`` the tau of each lift-off and landing; ``in_contact`` the contact state per
+    sample (else derived by :func:`contact_from_events`); ``strobe_tol`` the tolerance of the
+    period detection (default :data:`STROBE_TOL`). Everything is measured after
+    ``transient_tau`` (the paper's tau > 10). Returns:
+
+    speed_a_omega: slope of the linear fit of x(tau) (Sec. 4.1);
+    median_hop_height_a, max_hop_height_a: over apexes of the completed flights that begin
+        after the transient (0 if none);
+    n_flights: lift-offs after the transient;
+    touchdown_interval: most common lift-off to lift-off interval, whole motor periods (0 if
+        fewer than two lift-offs);
+    gait_period: period p (motor periods) of (z, vx, vz) sampled once per motor period at
+        phase tau + phi0 = 0 mod 2 pi, 0 if irregular (1 for a stationary state);
+    contact_fraction: fraction of the samples after the transient in contact;
+    liftoff_phase_rad: median of (tau_takeoff + phi0) mod 2 pi after the transient (NaN if
+        none).
+    """
+    tau = np.asarray(tau, dtype=float)
+    z = np.asarray(z, dtype=float)
+    to = np.asarray(takeoffs, dtype=float)
+    td = np.asarray(touchdowns, dtype=float)
+    tol = STROBE_TOL if strobe_tol is None else float(strobe_tol)
+    if in_contact is None:
+        in_contact = contact_from_events(tau, z, to, td)
+    in_contact = np.asarray(in_contact, dtype=bool)
+
+    late = tau > transient_tau
+    to_late = to[to > transient_tau]
+    apex = flight_apexes(tau, z, to_late, td)
+    med, mx = hop_height_stats(_pad_row(apex))
+
+    ts = strobe_times(float(tau[-1]), phi0=phi0, transient_tau=transient_tau)
+    i, w = grid_index_weight(tau, ts)
+    state = np.stack([np.asarray(v, dtype=float) for v in (z, vx, vz)], axis=-1)
+    samples = lerp(state[i], state[i + 1], w[:, None])
+
+    return {
+        "speed_a_omega": float(mean_speed_fit(tau, x, transient_tau)),
+        "median_hop_height_a": float(med[0]),
+        "max_hop_height_a": float(mx[0]),
+        "n_flights": int(to_late.size),
+        "touchdown_interval": int(touchdown_interval(_pad_row(to_late))[0]),
+        "gait_period": int(gait_period(samples[None], tol)[0]),
+        "contact_fraction": float(np.mean(in_contact[late])) if late.any() else math.nan,
+        "liftoff_phase_rad": float(liftoff_phase(_pad_row(to_late), phi0)[0]),
+    }
+
+
+def of_trajectory(traj: Any, **options: Any) -> dict[str, float | int]:
+    """:func:`trajectory_metrics` of an object with tau, x, z, vx, vz, takeoffs, touchdowns,
+    params.phi0 and (optionally) in_contact attributes, e.g. a reduced.Trajectory."""
+    return trajectory_metrics(
+        traj.tau, traj.x, traj.z, traj.vx, traj.vz,
+        takeoffs=traj.takeoffs, touchdowns=traj.touchdowns, phi0=traj.params.phi0,
+        in_contact=getattr(traj, "in_contact", None), **options,
+    )
+
+
+class _CallableModule(types.ModuleType):
+    def __call__(self, traj: Any, **options: Any) -> dict[str, float | int]:
+        return of_trajectory(traj, **options)
+
+
+sys.modules[__name__].__class__ = _CallableModule

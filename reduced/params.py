@@ -1,0 +1,125 @@
+"""Parameters of the paper's reduced model and its suction cutoff law (Sec. 4).
+
+Everything is dimensionless: length in units of the recoil amplitude A, time tau = omega t,
+velocity in A omega, acceleration in A omega^2 (Sec. 4).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from reduced.paper import PAPER_FIT
+from reduced.validate import check_choice, check_real
+
+CUTOFF_LAWS: tuple[str, ...] = ("exp", "cubic")
+"""Height cutoff of the aerodynamic terms: "exp" is exp(-z/h_m) (Eqs. az, ax), "cubic" is
+1 / (1 + (z/h)^3) (Eq. z3, the plane-Poiseuille transition, with h_m playing h_PP)."""
+
+ALPHA_X_FIT = 0.35
+"""alpha_x fitted so that the paper scheme (d tau = 0.01) gives the paper's 0.57 A omega at
+Gamma = 50, alpha_z = 2, h_m = 0.4, mu_s = 0.7 (Sec. 4.1); see :func:`reduced.fit_alpha_x`
+and docs/reduced_model.md. Provisional until the fit is run."""
+
+Z0_DEFAULT = 0.5
+"""Initial height (A) of the default run: the mechanism starts in free fall above the bed,
+as in Fig. traj3 (first touchdown near tau ~ 5)."""
+
+
+def _cutoff_into(z_bar: np.ndarray, inv_h: np.ndarray | float, law: str, out: np.ndarray
+                 ) -> np.ndarray:
+    """Write the cutoff of non-negative heights ``z_bar`` into ``out`` (the one formula).
+
+    ``inv_h`` is 1/h (scalar or broadcastable array). Used by :func:`suction_cutoff` and by
+    the integrators' inner loop, which guarantees z >= 0 and so skips the clamp.
+    """
+    np.multiply(z_bar, inv_h, out=out)
+    if law == "exp":  # Eqs. (az), (ax)
+        np.negative(out, out=out)
+        np.exp(out, out=out)
+    else:  # Eq. (z3)
+        np.multiply(out * out, out, out=out)
+        np.add(out, 1.0, out=out)
+        np.reciprocal(out, out=out)
+    return out
+
+
+def suction_cutoff(z_bar: np.ndarray | float, *, law: str = "exp", h: float = 0.4
+                   ) -> np.ndarray:
+    """Height cutoff c(z) of the aerodynamic drag, vectorised over ``z_bar`` (units of A).
+
+    ``law="exp"``: c = exp(-z/h), the paper's adopted form, Eqs. (az) and (ax) with h = h_m.
+    ``law="cubic"``: c = 1/(1 + (z/h)^3), Eq. (z3), the plane-Poiseuille transition with
+    h = h_PP / A (Eq. barhPP). Heights below the bed (z < 0) are treated as z = 0 (c = 1).
+    The aerodynamic accelerations are then a_z = -alpha_z z' c(z) and a_x = -alpha_x x' c(z).
+    """
+    check_choice("law", law, CUTOFF_LAWS)
+    h = check_real("h", h, lo=0.0, lo_open=True)
+    z = np.maximum(np.asarray(z_bar, dtype=float), 0.0)
+    out = np.empty_like(z)
+    return _cutoff_into(z, 1.0 / h, law, out)
+
+
+@dataclass(frozen=True)
+class ReducedParams:
+    """The reduced model's parameters (dimensionless, Sec. 4), validated on construction.
+
+    gamma: acceleration parameter Gamma = A omega^2 / g (Eq. Froude), > 0. Gamma < 1 is valid:
+        the platform then never lifts off.
+    alpha_z: vertical aerodynamic damping coefficient (Eqs. a_z, alphaz, az), >= 0.
+    alpha_x: horizontal drag coefficient (Eq. ax; the paper's "alpha_y"), >= 0.
+    h_m: cutoff height of both drag terms, in A (Eqs. az, ax; h_PP of Eq. z3 for "cubic"), > 0.
+    mu_s: Coulomb friction coefficient of the bed (Eq. du), >= 0.
+    phi0: initial motor phase, rad (Eq. ddotz).
+    cutoff: "exp" (Eq. az) or "cubic" (Eq. z3).
+    z0, vx0, vz0: initial height (A, >= 0) and velocities (A omega); x0 = 0.
+    Defaults are the paper's Fig. traj3 values and our fitted alpha_x.
+    """
+
+    gamma: float = PAPER_FIT["gamma"]
+    alpha_z: float = PAPER_FIT["alpha_z"]
+    alpha_x: float = ALPHA_X_FIT
+    h_m: float = PAPER_FIT["h_m"]
+    mu_s: float = PAPER_FIT["mu_s"]
+    phi0: float = 0.0
+    cutoff: str = "exp"
+    z0: float = Z0_DEFAULT
+    vx0: float = 0.0
+    vz0: float = 0.0
+
+    def __post_init__(self) -> None:
+        checks = {
+            "gamma": dict(lo=0.0, lo_open=True),
+            "alpha_z": dict(lo=0.0),
+            "alpha_x": dict(lo=0.0),
+            "h_m": dict(lo=0.0, lo_open=True),
+            "mu_s": dict(lo=0.0),
+            "phi0": dict(),
+            "z0": dict(lo=0.0),
+            "vx0": dict(),
+            "vz0": dict(),
+        }
+        for name, bounds in checks.items():
+            object.__setattr__(self, name, check_real(name, getattr(self, name), **bounds))
+        check_choice("cutoff", self.cutoff, CUTOFF_LAWS)
+
+    @property
+    def liftoff_phase_rad(self) -> float:
+        """Motor phase (tau + phi0) mod 2 pi at which a resting platform lifts off.
+
+        In contact z' = 0, so the aerodynamic term vanishes and the net vertical
+        acceleration -1/Gamma + cos(tau + phi0) (Eq. ddotz) turns positive where
+        cos = 1/Gamma while increasing (sin < 0). NaN for Gamma <= 1 (never lifts off).
+        """
+        if self.gamma <= 1.0:
+            return math.nan
+        return 2.0 * math.pi - math.acos(1.0 / self.gamma)
+
+    def replace(self, **changes: object) -> ReducedParams:
+        """A copy with some fields changed (validated again)."""
+        return ReducedParams(**{**asdict(self), **changes})
+
+    def to_dict(self) -> dict[str, float | str]:
+        return asdict(self)
