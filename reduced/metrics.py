@@ -32,6 +32,16 @@ GAIT_PERIOD_MAX = 8
 """Largest stroboscopic period tested by :func:`gait_period`."""
 
 
+def gait_window_start(tau_end: float, transient_tau: float = TRANSIENT_TAU) -> float:
+    """Start of the stroboscopic window: the later of the transient and half the record.
+
+    Orbits of the reduced model take several periods to lock (at Gamma = 50, alpha_z = 4 the
+    once-per-period samples still drift by > 0.05 just after tau = 10 but by 0.001 in the
+    second half of a 25-period run), so the gait is judged on the second half.
+    """
+    return max(float(transient_tau), 0.5 * float(tau_end))
+
+
 # --- the speed fit -----------------------------------------------------------------------
 def speed_weights(tau: np.ndarray, transient_tau: float = TRANSIENT_TAU) -> np.ndarray:
     """Weights w with sum(w * x) the least-squares slope of x(tau) over tau > transient_tau.
@@ -89,17 +99,20 @@ def gait_period(samples: np.ndarray, tol: float = STROBE_TOL, p_max: int = GAIT_
     """Smallest p in 1..p_max with samples[k + p] ~ samples[k] (max-norm <= tol), else 0.
 
     ``samples`` has shape (..., S, D): S once-per-motor-period samples of D state variables.
-    A period p needs at least 2p samples (the pattern seen twice). Returns an int array of
+    A period p needs at least 2p samples (the pattern seen twice); NaN samples at the end of
+    a row are padding. Returns an int array of
     the leading shape (0: irregular, or too few samples).
     """
     s = np.asarray(samples, dtype=float)
     out = np.zeros(s.shape[:-2], dtype=int)
-    n = s.shape[-2]
+    valid = np.all(np.isfinite(s), axis=-1)  # NaN-padded rows (sweeps) have fewer samples
+    n_valid = np.count_nonzero(valid, axis=-1)
     for p in range(1, p_max + 1):
-        if n < 2 * p:
+        if s.shape[-2] < 2 * p:
             break
-        err = np.max(np.abs(s[..., p:, :] - s[..., :-p, :]), axis=(-2, -1))
-        out = np.where((out == 0) & (err <= tol), p, out)
+        d = np.abs(s[..., p:, :] - s[..., :-p, :])
+        err = np.max(np.where(np.isnan(d), 0.0, d), axis=(-2, -1))
+        out = np.where((out == 0) & (n_valid >= 2 * p) & (err <= tol), p, out)
     return out
 
 
@@ -228,7 +241,8 @@ def trajectory_metrics(
     touchdown_interval: most common lift-off to lift-off interval, whole motor periods (0 if
         fewer than two lift-offs);
     gait_period: period p (motor periods) of (z, vx, vz) sampled once per motor period at
-        phase tau + phi0 = 0 mod 2 pi, 0 if irregular (1 for a stationary state);
+        phase tau + phi0 = 0 mod 2 pi over the second half of the record
+        (:func:`gait_window_start`), 0 if irregular (1 for a stationary state);
     contact_fraction: fraction of the samples after the transient in contact;
     liftoff_phase_rad: median of (tau_takeoff + phi0) mod 2 pi after the transient (NaN if
         none).
@@ -247,7 +261,8 @@ def trajectory_metrics(
     apex = flight_apexes(tau, z, to_late, td)
     med, mx = hop_height_stats(_pad_row(apex))
 
-    ts = strobe_times(float(tau[-1]), phi0=phi0, transient_tau=transient_tau)
+    ts = strobe_times(float(tau[-1]), phi0=phi0,
+                      transient_tau=gait_window_start(float(tau[-1]), transient_tau))
     i, w = grid_index_weight(tau, ts)
     state = np.stack([np.asarray(v, dtype=float) for v in (z, vx, vz)], axis=-1)
     samples = lerp(state[i], state[i + 1], w[:, None])
