@@ -1,0 +1,132 @@
+"""Videos of a trajectory: real time or slow motion, side camera, ruler, text overlays."""
+
+from __future__ import annotations
+
+import math
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hopper_mj.render import _common, scene
+
+CAMERAS = ("side", "side_fixed")  # follows the mechanism along x / stays put
+VIDEO_SUFFIXES = {".mp4": "h264", ".gif": "gif"}
+HIGH_SPEED_CAMERA_FPS = 1000.0  # the paper's videos: 1000 frame/s (Sec. 2, Fig. videos)
+MAX_FPS = 240.0
+MAX_SLOWMO = 1000.0
+DEFAULT_FIELD_WIDTH_M = 0.08  # two platform lengths
+
+
+def _set_ffmpeg() -> None:
+    import imageio_ffmpeg
+    import mediapy
+
+    mediapy.set_ffmpeg(imageio_ffmpeg.get_ffmpeg_exe())
+
+
+def frame_times(trajectory: Any, *, fps: float, slowmo: float, start_s: float | None,
+                duration_s: float | None) -> np.ndarray:
+    """Simulation times (s) of the video's frames: one every slowmo / fps seconds.
+
+    Raises ValueError, saying what to simulate instead, if the trajectory is sampled more
+    coarsely than one sample per frame.
+    """
+    if not (math.isfinite(fps) and 0 < fps <= MAX_FPS):
+        raise ValueError(f"fps={fps!r} must be in (0, {MAX_FPS:g}] frames per second")
+    if not (math.isfinite(slowmo) and 1.0 <= slowmo <= MAX_SLOWMO):
+        raise ValueError(f"slowmo={slowmo!r} must be in [1, {MAX_SLOWMO:g}] (sim time slowed by)")
+    needed_hz = fps * slowmo
+    have_hz = _common.sample_hz(trajectory)
+    if have_hz < needed_hz * (1 - 1e-6):
+        raise ValueError(
+            f"the trajectory is sampled at {have_hz:g} Hz, too coarse for fps={fps:g} x "
+            f"slowmo={slowmo:g} = {needed_hz:g} frames per second of simulated time; "
+            f"simulate with sample_hz >= {needed_hz:g}, or lower fps or slowmo"
+        )
+    t0, t1 = _common.time_window(trajectory, start_s, duration_s)
+    n = int(math.floor((t1 - t0) * needed_hz + 1e-9)) + 1
+    return t0 + np.arange(n) / needed_hz
+
+
+def video(
+    trajectory: Any,
+    path: str | os.PathLike,
+    *,
+    fps: float = 30.0,
+    slowmo: float = 1.0,
+    width: int = 640,
+    height: int = 360,
+    overlay: bool = True,
+    camera: str = "side",
+    start_s: float | None = None,
+    duration_s: float | None = None,
+    field_width_m: float = DEFAULT_FIELD_WIDTH_M,
+    elevation_deg: float = 8.0,
+    ruler: bool = True,
+    shadows: bool = True,
+) -> Path:
+    """Write a video of ``trajectory`` to ``path`` (.mp4: H.264; .gif), atomically, with a
+    JSON sidecar; return the path.
+
+    The video plays at ``fps`` frames per second and shows simulated time slowed down by
+    ``slowmo``: slowmo=1 is real time, slowmo=1000/30 is the paper's high-speed camera
+    (1000 frame/s of sim time played at 30 frame/s). ``camera="side"`` looks along +y and
+    follows the mechanism's x (averaged over 20 ms, so the recoil and hops show against
+    the ruler); ``"side_fixed"`` stays at the clip's mean x. ``field_width_m`` of x fills
+    the frame width. ``overlay`` burns in the simulated time, the horizontal speed
+    (cm/s, 20 ms average) and the base's gap above the bed (mm). The trajectory must hold
+    at least fps x slowmo samples per simulated second.
+    """
+    path = Path(path)
+    codec = VIDEO_SUFFIXES.get(path.suffix.lower())
+    if codec is None:
+        raise ValueError(f"path={str(path)!r} must end in one of {', '.join(VIDEO_SUFFIXES)}")
+    if camera not in CAMERAS:
+        raise ValueError(f"camera={camera!r} is not known; valid: {', '.join(CAMERAS)}")
+    scene.check_size(width, height, even=codec == "h264")
+    _common.check_trajectory(trajectory)
+    times = frame_times(trajectory, fps=fps, slowmo=slowmo, start_s=start_s,
+                        duration_s=duration_s)
+    idx = _common.nearest_samples(trajectory, times)
+    hz = _common.sample_hz(trajectory)
+    x_plat = np.asarray(trajectory.platform_pos_m)[:, 0]
+    x_smooth = _common.moving_average(x_plat, _common.TRACK_SMOOTHING_S, hz)
+    speed_cm_s = np.gradient(x_smooth, np.asarray(trajectory.time_s)) * 100
+    x_track = x_smooth if camera == "side" else np.full_like(x_smooth, x_plat[idx].mean())
+    gap_mm = np.asarray(trajectory.gap_m) * 1e3
+    qpos = np.asarray(trajectory.qpos)
+    model = trajectory.model()
+    frame = _common.framing(trajectory, field_width_m, width, height, ruler=ruler,
+                            top_z_m=_common.mechanism_top_z(model, qpos[idx[0]]))
+    labels = "time\nspeed\ngap" + ("\nslow motion" if slowmo > 1 else "")
+    _set_ffmpeg()
+    import mediapy
+
+    with scene.SceneRenderer(model, width, height,
+                             bed_rgb=scene.substrate_rgb(trajectory.params),
+                             ruler=frame.ruler, elevation_deg=elevation_deg,
+                             shadows=shadows) as renderer:
+
+        def write(tmp: Path) -> None:
+            with mediapy.VideoWriter(tmp, (height, width), fps=fps, codec=codec) as writer:
+                for t, i in zip(times, idx, strict=True):
+                    renderer.set_qpos(qpos[i])
+                    renderer.look_at(x_track[i], frame.y_m, frame.z_m, frame.field_width_m)
+                    text = None
+                    if overlay:
+                        values = (f"{t * 1e3:8.1f} ms\n{speed_cm_s[i]:6.1f} cm/s\n"
+                                  f"{gap_mm[i]:6.3f} mm")
+                        text = (labels, values + (f"\nx{slowmo:.3g}" if slowmo > 1 else ""))
+                    writer.add_image(renderer.render(text))
+
+        from hopper_mj.io import atomic_write_with, write_sidecar
+
+        atomic_write_with(path, write)
+        write_sidecar(path, _common.sidecar_meta(
+            trajectory, kind="video", fps=fps, slowmo=slowmo, width=width, height=height,
+            camera=camera, frames=int(times.size), start_s=float(times[0]),
+            end_s=float(times[-1]), field_width_m=field_width_m, codec=codec,
+            elevation_deg=elevation_deg, ruler=ruler, overlay=overlay))
+    return path
