@@ -13,7 +13,7 @@ from hopper_mj.render import scene
 
 REQUIRED = ("time_s", "qpos", "led_pos_m", "platform_pos_m", "gap_m", "params", "model")
 TRACK_SMOOTHING_S = 0.02  # the side camera follows x averaged over 20 ms (>= 3 motor periods)
-FIELD_MARGIN_M = 0.004  # space kept below the bed and above the ruler in a frame
+FIELD_MARGIN_M = 0.002  # space kept below the bed and above the ruler in a frame
 
 
 def check_trajectory(trajectory: Any) -> None:
@@ -99,30 +99,31 @@ def mechanism_top_z(model: Any, qpos: np.ndarray) -> float:
 
 
 def framing(trajectory: Any, field_width_m: float, width: int, height: int, *,
-            ruler: bool, top_z_m: float) -> Framing:
-    """Look at the LED's mean depth; fit bed, path and ruler into the frame's height.
+            ruler: bool, ruler_bottom_z_m: float) -> Framing:
+    """Look at the LED's mean depth; fit as much of bed, LED path and ruler as the frame's
+    height allows.
 
-    The ruler sits RULER_GAP_M above ``top_z_m`` (the mechanism's top), in the LED's plane;
-    the look-at height centres [-FIELD_MARGIN_M, top of the ruler + FIELD_MARGIN_M] when the
-    field is tall enough and otherwise centres the LED's mean height.
+    The ruler lies in the LED's plane with its bottom edge at ``ruler_bottom_z_m``. The
+    look-at height centres the first span that fits: [bed, ruler top], then [LED's lowest,
+    ruler top] (each with FIELD_MARGIN_M), else the LED's mean height.
     """
     if not (math.isfinite(field_width_m) and 1e-3 <= field_width_m <= 10.0):
         raise ValueError(f"field_width_m={field_width_m!r} must be in [0.001, 10] m")
     led = np.asarray(trajectory.led_pos_m)
     y = float(np.mean(led[:, 1]))
-    ruler_bottom = top_z_m + scene.RULER_GAP_M
-    ruler_top = ruler_bottom + scene.RULER_HEIGHT_M
     field_h = field_width_m * height / width
-    lo, hi = -FIELD_MARGIN_M, ruler_top + FIELD_MARGIN_M
-    if ruler and hi - lo <= field_h:
-        z = (lo + hi) / 2
-    else:
-        z = float(np.mean(led[:, 2]))
+    z = float(np.mean(led[:, 2]))
+    if ruler:
+        hi = ruler_bottom_z_m + scene.RULER_HEIGHT_M + FIELD_MARGIN_M
+        for lo in (-FIELD_MARGIN_M, float(led[:, 2].min()) - FIELD_MARGIN_M):
+            if hi - lo <= field_h:
+                z = (lo + hi) / 2
+                break
     rul = None
     if ruler:
         x = np.asarray(trajectory.platform_pos_m)[:, 0]
         pad = field_width_m / 2 + 0.01
-        rul = (float(x.min() - pad), float(x.max() + pad), y, ruler_bottom)
+        rul = (float(x.min() - pad), float(x.max() + pad), y, ruler_bottom_z_m)
     return Framing(y_m=y, z_m=z, field_width_m=field_width_m, ruler=rul)
 
 

@@ -245,6 +245,7 @@ class SceneRenderer:
         extra = 0 if self._ruler is None else self._ruler.ngeom
         self._scene = mujoco.MjvScene(self.model, maxgeom=self.model.ngeom + extra + 200)
         self._opt = mujoco.MjvOption()
+        self._opt.sitegroup[:] = 0  # the LED is drawn by its lamp geom, not its site
         self._hide_all = mujoco.MjvOption()
         self._hide_all.geomgroup[:] = 0
         self._tick_opt = mujoco.MjvOption()

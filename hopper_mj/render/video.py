@@ -99,7 +99,8 @@ def video(
     qpos = np.asarray(trajectory.qpos)
     model = trajectory.model()
     frame = _common.framing(trajectory, field_width_m, width, height, ruler=ruler,
-                            top_z_m=_common.mechanism_top_z(model, qpos[idx[0]]))
+                            ruler_bottom_z_m=_common.mechanism_top_z(model, qpos[idx[0]])
+                            + scene.RULER_GAP_M)
     labels = "time\nspeed\ngap" + ("\nslow motion" if slowmo > 1 else "")
     _set_ffmpeg()
     import mediapy

@@ -1,0 +1,217 @@
+"""Long-exposure photographs of the LED, as in the paper's Fig. setup, wiggle and doubling.
+
+The paper opens the shutter for 2 s in a dark room while the mechanism, carrying a blue LED
+behind a pinhole, hops across the frame; the film records where the light went, brighter
+where the LED lingered. Here (see docs/rendering.md):
+
+1. The LED's world positions over the exposure are projected with the side camera's own
+   matrices (those MuJoCo renders with, :class:`~hopper_mj.render.scene.Projection`).
+2. The path is cut into steps of at most half a pixel (linear interpolation between
+   samples); each step deposits its share of time -- exposure E is seconds of LED light
+   per pixel -- into a float image with bilinear weights, then blurred by a Gaussian
+   point-spread of ``psf_sigma_px`` (the pinhole and the lens).
+3. Film response per channel c: 1 - exp(-E g_c / saturation_s), g = the LED's colour
+   scaled to max 1 -- dim parts of the trail keep the LED's blue, where the LED lingers
+   (the loops' tops, touchdowns) every channel saturates towards white, as on film.
+4. The scene itself (mechanism at the exposure's start, bed) is a normal render scaled by
+   ``ambient`` (0: a dark room, as in Fig. wiggle; 1: room light, as in Fig. setup); the
+   ruler is always shown lit, as the paper's sub-panels taken from the setup photographs.
+   The trail is screen-blended on top: 1 - (1 - scene)(1 - trail).
+
+The LED is never occluded (the paper's pinhole faces the camera).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hopper_mj.render import _common, scene
+
+PAPER_EXPOSURE_S = 2.0  # Sec. 2, Fig. setup
+MIN_SAMPLES_PER_PERIOD = 8  # fewer and the recoil loops become polygons
+STEP_PX = 0.5  # longest path step deposited as one point
+AUTO_SATURATION_FRACTION = 0.5  # auto: typical trail pixel at 1 - exp(-2) = 86 % of blue
+DEFAULT_FIELD_WIDTH_M = 0.05  # 5 cm across, about the paper's Fig. wiggle strips
+
+
+def deposit(pixels: np.ndarray, dwell_s: np.ndarray, height: int, width: int,
+            *, step_px: float = STEP_PX) -> np.ndarray:
+    """Accumulate exposure (s per pixel) of a light moving along ``pixels`` (n, 2).
+
+    ``pixels`` are continuous (column, row) positions (pixel centres at +0.5) at n
+    instants; ``dwell_s`` (n - 1,) is the time spent on each segment between them. Each
+    segment is split into steps of <= step_px, each step's time goes to its midpoint with
+    bilinear weights. Returns an (height, width) float64 image; light outside is dropped.
+    """
+    p = np.asarray(pixels, float)
+    dwell = np.asarray(dwell_s, float)
+    if p.ndim != 2 or p.shape[1] != 2 or dwell.shape != (max(p.shape[0] - 1, 0),):
+        raise ValueError(f"pixels (n, 2) and dwell_s (n-1,) expected, got {p.shape}, "
+                         f"{dwell.shape}")
+    seg = np.diff(p, axis=0)
+    n_sub = np.maximum(1, np.ceil(np.hypot(seg[:, 0], seg[:, 1]) / step_px)).astype(int)
+    which = np.repeat(np.arange(seg.shape[0]), n_sub)
+    first = np.cumsum(n_sub) - n_sub
+    frac = (np.arange(which.size) - first[which] + 0.5) / n_sub[which]
+    pts = p[which] + seg[which] * frac[:, None] - 0.5  # -0.5: pixel centres to indices
+    w = dwell[which] / n_sub[which]
+    c0, r0 = np.floor(pts[:, 0]).astype(int), np.floor(pts[:, 1]).astype(int)
+    fc, fr = pts[:, 0] - c0, pts[:, 1] - r0
+    image = np.zeros(height * width)
+    for dc, dr, wt in ((0, 0, (1 - fc) * (1 - fr)), (1, 0, fc * (1 - fr)),
+                       (0, 1, (1 - fc) * fr), (1, 1, fc * fr)):
+        c, r = c0 + dc, r0 + dr
+        ok = (c >= 0) & (c < width) & (r >= 0) & (r < height)
+        image += np.bincount(r[ok] * width + c[ok], weights=(w * wt)[ok],
+                             minlength=height * width)
+    return image.reshape(height, width)
+
+
+def film(exposure_s: np.ndarray, rgb: Sequence[float], saturation_s: float) -> np.ndarray:
+    """Film response (h, w, 3) in [0, 1): 1 - exp(-E g_c / saturation_s), g = rgb / max."""
+    g = np.asarray(rgb, float)[:3]
+    g = g / g.max()
+    return -np.expm1(-exposure_s[..., None] * (g / saturation_s))
+
+
+def _check_positive(name: str, value: float, hi: float) -> float:
+    value = float(value)
+    if not (math.isfinite(value) and 0 < value <= hi):
+        raise ValueError(f"{name}={value!r} must be in (0, {hi:g}]")
+    return value
+
+
+def exposure_image(
+    trajectory: Any,
+    *,
+    exposure_s: float = PAPER_EXPOSURE_S,
+    start_s: float | None = None,
+    width: int = 1600,
+    height: int = 400,
+    field_width_m: float | None = DEFAULT_FIELD_WIDTH_M,
+    center_x_m: float | None = None,
+    ambient: float = 0.0,
+    led_rgb: Sequence[float] = scene.LED_BLUE_RGB,
+    psf_sigma_px: float = 1.0,
+    saturation_s: float | None = None,
+    ruler: bool = True,
+) -> tuple[np.ndarray, dict[str, Any]]:
+    """The long exposure as an (height, width, 3) uint8 image, and what made it.
+
+    ``exposure_s`` of the trajectory from ``start_s`` (None: its start; the exposure is cut
+    at the trajectory's end). A fixed side camera (looking along +y, elevation 0) shows
+    ``field_width_m`` of x (None: the whole exposed path plus margins) centred at
+    ``center_x_m`` (None: the LED's x at mid-exposure). ``saturation_s`` is the seconds of
+    LED light on one pixel that take the LED's strongest channel to 63 % (None: auto, half
+    the median exposure along the trail). The info dict holds the LED's pixel path
+    (``led_pixels``), the exposure image ``exposure_s_per_px`` and the settings.
+    """
+    _common.check_trajectory(trajectory)
+    scene.check_size(width, height)
+    exposure_s = _check_positive("exposure_s", exposure_s, 3600.0)
+    psf_sigma_px = _check_positive("psf_sigma_px", psf_sigma_px, 50.0)
+    if not (math.isfinite(ambient) and 0.0 <= ambient <= 1.0):
+        raise ValueError(f"ambient={ambient!r} must be in [0, 1]")
+    if saturation_s is not None:
+        saturation_s = _check_positive("saturation_s", saturation_s, 3600.0)
+    t = np.asarray(trajectory.time_s)
+    t0, t1 = _common.time_window(trajectory, start_s, None)
+    t1 = min(t1, t0 + exposure_s)
+    freq = _frequency_hz(trajectory.params)
+    hz = _common.sample_hz(trajectory)
+    if freq is not None and hz < MIN_SAMPLES_PER_PERIOD * freq:
+        raise ValueError(
+            f"the trajectory is sampled at {hz:g} Hz, {hz / freq:.1f} samples per motor "
+            f"period at {freq:g} Hz; a long exposure needs >= {MIN_SAMPLES_PER_PERIOD}: "
+            f"simulate with sample_hz >= {MIN_SAMPLES_PER_PERIOD * freq:g}"
+        )
+    sel = (t >= t0 - 1e-12) & (t <= t1 + 1e-12)
+    led = np.asarray(trajectory.led_pos_m)[sel]
+    times = t[sel]
+    if field_width_m is None:
+        span = float(np.ptp(led[:, 0]))
+        field_width_m = span * 1.1 + 0.01
+        center = float(led[:, 0].min() + led[:, 0].max()) / 2
+    else:
+        center = float(np.interp((t0 + t1) / 2, times, led[:, 0]))
+    if center_x_m is not None:
+        center = float(center_x_m)
+    qpos = np.asarray(trajectory.qpos)[sel]
+    model = trajectory.model()
+    # In the dark the ruler sits just above the LED's path (the mechanism is not seen);
+    # with room light it clears the mechanism, as in the paper's Fig. setup.
+    ruler_bottom = (float(led[:, 2].max()) if ambient == 0 else
+                    _common.mechanism_top_z(model, qpos[0])) + scene.RULER_GAP_M
+    frame = _common.framing(trajectory, field_width_m, width, height, ruler=ruler,
+                            ruler_bottom_z_m=ruler_bottom)
+    with scene.SceneRenderer(model, width, height, bed_rgb=scene.substrate_rgb(trajectory.params),
+                             led_rgb=led_rgb, ruler=frame.ruler, elevation_deg=0.0) as r:
+        r.set_qpos(qpos[0])
+        r.look_at(center, frame.y_m, frame.z_m, frame.field_width_m)
+        background = r.render().astype(float) / 255 * ambient
+        if ruler:
+            ruler_only = r.render(model_geoms=False).astype(float) / 255
+            # the ruler pass has the bed hidden; keep only what is brighter than the dark
+            background = np.maximum(background, ruler_only)
+        proj = r.projection()
+    pixels = proj.pixels(led)
+    from scipy.ndimage import gaussian_filter
+
+    exposure = gaussian_filter(deposit(pixels, np.diff(times), height, width), psf_sigma_px)
+    if saturation_s is None:
+        inside = ((pixels[:, 0] >= 0) & (pixels[:, 0] < width) & (pixels[:, 1] >= 0)
+                  & (pixels[:, 1] < height))
+        if not inside.any():
+            raise ValueError(
+                f"the LED never enters the field (center_x_m={center:g}, "
+                f"field_width_m={field_width_m:g}); move center_x_m or widen the field"
+            )
+        cols = pixels[inside, 0].astype(int)
+        rows = pixels[inside, 1].astype(int)
+        saturation_s = AUTO_SATURATION_FRACTION * float(np.median(exposure[rows, cols]))
+    trail = film(exposure, led_rgb, saturation_s)
+    image = 1 - (1 - background) * (1 - trail)
+    info = {
+        "led_pixels": pixels, "exposure_s_per_px": exposure, "projection": proj,
+        "start_s": float(times[0]), "end_s": float(times[-1]), "exposure_s": exposure_s,
+        "field_width_m": float(field_width_m), "center_x_m": center, "ambient": ambient,
+        "psf_sigma_px": psf_sigma_px, "saturation_s": saturation_s, "led_rgb": list(led_rgb),
+        "metres_per_pixel": proj.metres_per_pixel(float(np.mean((led - proj.pos) @ proj.forward))),
+        "ruler": ruler, "width": width, "height": height,
+    }
+    return np.round(image * 255).astype(np.uint8), info
+
+
+def _frequency_hz(params: Any) -> float | None:
+    for name in ("resolved_frequency_hz", "frequency_hz"):
+        value = getattr(params, name, None)
+        if value is not None:
+            return float(value)
+    return None
+
+
+def long_exposure(trajectory: Any, path: str | os.PathLike, *,
+                  exposure_s: float = PAPER_EXPOSURE_S, width: int = 1600, height: int = 400,
+                  **options: Any) -> Path:
+    """Write the long exposure of ``trajectory`` to ``path`` (.png), atomically, with a JSON
+    sidecar; return the path. ``options`` are those of :func:`exposure_image`."""
+    import mediapy
+
+    from hopper_mj.io import atomic_write_with, write_sidecar
+
+    path = Path(path)
+    if path.suffix.lower() != ".png":
+        raise ValueError(f"path={str(path)!r} must end in .png")
+    image, info = exposure_image(trajectory, exposure_s=exposure_s, width=width,
+                                 height=height, **options)
+    atomic_write_with(path, lambda tmp: mediapy.write_image(tmp, image))
+    keep = {k: v for k, v in info.items()
+            if k not in ("led_pixels", "exposure_s_per_px", "projection")}
+    write_sidecar(path, _common.sidecar_meta(trajectory, kind="long_exposure", **keep))
+    return path

@@ -1,0 +1,103 @@
+"""The LED's x-z path drawn the paper's way, beside the reduced model's (Sec. 4 figures):
+partially transparent points at equal time steps, so the density of points shows where the
+mechanism lingers, as the long exposure's brightness does."""
+
+from __future__ import annotations
+
+import math
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hopper_mj.render import _common
+from hopper_mj.render.scene import LED_BLUE_RGB
+
+POINTS_PER_PERIOD = 100  # the paper's d tau = 0.01 is ~628 per period; 100 keeps files small
+POINT_ALPHA = 0.25
+DEFAULT_PERIODS = 30.0
+
+
+def reduced_path(params: Any, periods: float) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """(tau, x, z) of ``reduced.simulate`` (units 1/omega and A) for the trajectory's
+    parameters, or None when they cannot be mapped onto ReducedParams."""
+    import reduced
+
+    try:
+        rp = reduced.ReducedParams(
+            gamma=float(params.gamma), alpha_z=float(params.resolved_alpha_z),
+            alpha_x=float(params.alpha_x), h_m=float(params.h_m), mu_s=float(params.mu),
+            cutoff=str(params.cutoff),
+        )
+    except (AttributeError, TypeError, ValueError):
+        return None
+    run = reduced.simulate(rp, periods=periods, dtau=0.01)
+    return run.tau, run.x, run.z
+
+
+def xz_path_figure(
+    trajectory: Any,
+    path: str | os.PathLike,
+    *,
+    periods: float = DEFAULT_PERIODS,
+    start_s: float | None = None,
+    reduced_tau_x_z: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
+) -> Path:
+    """Write a figure (.png/.pdf/.svg) of the LED's x-z path over ``periods`` motor periods
+    from ``start_s`` (None: the last ``periods`` of the trajectory), in units of A, next to
+    the reduced model's path over as many periods (``reduced_tau_x_z``, or
+    ``reduced.simulate`` run for the trajectory's parameters; panel left out if neither).
+    Both are resampled at POINTS_PER_PERIOD equal time steps per period and drawn as
+    partially transparent points. Atomic, with a JSON sidecar."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from hopper_mj.io import atomic_write_with, write_sidecar
+
+    path = Path(path)
+    if path.suffix.lower() not in (".png", ".pdf", ".svg"):
+        raise ValueError(f"path={str(path)!r} must end in .png, .pdf or .svg")
+    if not (math.isfinite(periods) and 1 <= periods <= 10000):
+        raise ValueError(f"periods={periods!r} must be in [1, 10000] motor periods")
+    _common.check_trajectory(trajectory)
+    p = trajectory.params
+    freq = float(getattr(p, "resolved_frequency_hz", None) or p.frequency_hz)
+    amp = float(p.amplitude_m)
+    t = np.asarray(trajectory.time_s)
+    span = periods / freq
+    t0 = max(float(t[0]), float(t[-1]) - span) if start_s is None else float(start_s)
+    t0, t1 = _common.time_window(trajectory, t0, min(span, float(t[-1]) - t0))
+    ts = np.arange(t0, t1, 1 / (freq * POINTS_PER_PERIOD))
+    led = np.asarray(trajectory.led_pos_m)
+    x = np.interp(ts, t, led[:, 0])
+    z = np.interp(ts, t, led[:, 2])
+    x_a, z_a = (x - x[0]) / amp, (z - z.min()) / amp
+    panels = [("MuJoCo 3D: LED", x_a, z_a)]
+    red = reduced_tau_x_z if reduced_tau_x_z is not None else reduced_path(p, 2 * periods)
+    if red is not None:
+        tau, xr, zr = (np.asarray(a, float) for a in red)
+        tau_s = np.arange(tau[-1] - 2 * np.pi * periods, tau[-1], 2 * np.pi / POINTS_PER_PERIOD)
+        xr_s, zr_s = np.interp(tau_s, tau, xr), np.interp(tau_s, tau, zr)
+        panels.append(("reduced model (Sec. 4)", xr_s - xr_s[0], zr_s))
+    fig, axes = plt.subplots(len(panels), 1, figsize=(10, 0.8 + 1.1 * len(panels)), squeeze=False,
+                             sharex=True, sharey=True)
+    for ax, (title, xs, zs) in zip(axes[:, 0], panels, strict=True):
+        ax.scatter(xs, zs, s=2, color=LED_BLUE_RGB, alpha=POINT_ALPHA, linewidths=0)
+        ax.set_title(title, fontsize=9, loc="left")
+        ax.set_ylabel("z / A")
+        ax.set_aspect("equal")
+    axes[-1, 0].set_xlabel("x / A")
+    fig.suptitle(f"{periods:g} motor periods at {freq:g} Hz, A = {amp * 1e3:.2f} mm, "
+                 f"{POINTS_PER_PERIOD} points per period", fontsize=9)
+    fig.tight_layout()
+    try:
+        atomic_write_with(path, lambda tmp: fig.savefig(tmp, dpi=150))
+    finally:
+        plt.close(fig)
+    write_sidecar(path, {"kind": "xz_path_figure", "params": p, "periods": periods,
+                         "start_s": t0, "end_s": t1, "reduced_panel": red is not None,
+                         "points_per_period": POINTS_PER_PERIOD})
+    return path
