@@ -28,7 +28,7 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 from reduced import metrics as _metrics
-from reduced.params import ReducedParams, _cutoff_into
+from reduced.params import ReducedParams, _cutoff_into, cutoff_scale
 from reduced.validate import check_choice, check_real
 
 METHODS: tuple[str, ...] = ("paper", "events")
@@ -47,12 +47,13 @@ def impact_friction(vx0: np.ndarray | float, vz0: np.ndarray | float, mu_s: np.n
                     ) -> np.ndarray:
     """Horizontal velocity after a plastic impact with pre-impact velocity (vx0, vz0), Eq. (du).
 
-    vx = vx0 - sign(vx0) mu_s |vz0| if |vx0| > mu_s |vz0|, else 0 (written as
-    copysign(max(|vx0| - mu_s |vz0|, 0), vx0), which is the same number in floating point).
+    vx = vx0 - sign(vx0) mu_s |vz0| if |vx0| > mu_s |vz0|, else 0, computed as
+    vx0 - clip(vx0, -m, m) with m = mu_s |vz0|, which is the same number in floating point
+    (and the form the vectorised kernel uses).
     """
     vx0 = np.asarray(vx0, dtype=float)
-    slip = np.abs(vx0) - np.asarray(mu_s) * np.abs(np.asarray(vz0, dtype=float))
-    return np.copysign(np.maximum(slip, 0.0), vx0)
+    m = np.asarray(mu_s) * np.abs(np.asarray(vz0, dtype=float))
+    return vx0 - np.maximum(np.minimum(vx0, m), -m)
 
 
 @dataclass(frozen=True)
@@ -154,29 +155,28 @@ def paper_kernel(batch: Batch, n_steps: int, dtau: float, position_update: str,
     """
     check_choice("position_update", position_update, POSITION_UPDATES)
     tau = tau_grid(n_steps, dtau)
-    cos_t, sin_t, shared = drive_table(tau, batch.phi0)
+    cos_t, sin_t, _ = drive_table(tau, batch.phi0)
     g = -1.0 / batch.gamma
-    az_c, ax_c, inv_h, mu, law = batch.alpha_z, batch.alpha_x, 1.0 / batch.h_m, batch.mu_s, \
-        batch.cutoff
+    az_c, ax_c, mu = batch.alpha_z, batch.alpha_x, batch.mu_s
+    scale = cutoff_scale(batch.h_m, batch.cutoff)
     x = np.zeros(len(batch))
     z, vx, vz = batch.z0.copy(), batch.vx0.copy(), batch.vz0.copy()
-    c, a, b = np.empty_like(z), np.empty_like(z), np.empty_like(z)
-    hit, down = np.empty(z.shape, bool), np.empty(z.shape, bool)
+    c, a, b, q = (np.empty_like(z) for _ in range(4))
+    hit = np.empty(z.shape, bool)
     contact = (z <= 0.0) & (vz <= 0.0)
     recorder.start(x, z, vx, vz, contact)
     new = position_update == "new"
     for n in range(n_steps):
-        cz, sz = (cos_t[n], sin_t[n])
-        _cutoff_into(z, inv_h, law, c)
+        _cutoff_into(z, scale, batch.cutoff, c)
         # a = -1/Gamma + cos - alpha_z vz c ; b = sin - alpha_x vx c (Eqs. ddotz, az, x, ax)
         np.multiply(vz, c, out=a)
         a *= az_c
         np.subtract(g, a, out=a)
-        a += cz
+        a += cos_t[n]
         np.multiply(vx, c, out=b)
         b *= ax_c
-        np.subtract(sz, b, out=b)
-        if new:
+        np.subtract(sin_t[n], b, out=b)
+        if new:  # v += dtau a, then r += dtau v (semi-implicit Euler)
             a *= dtau
             vz += a
             b *= dtau
@@ -185,7 +185,7 @@ def paper_kernel(batch: Batch, n_steps: int, dtau: float, position_update: str,
             z += a
             np.multiply(vx, dtau, out=b)
             x += b
-        else:
+        else:  # r += dtau v, then v += dtau a (explicit Euler)
             np.multiply(vz, dtau, out=c)
             z += c
             np.multiply(vx, dtau, out=c)
@@ -194,23 +194,20 @@ def paper_kernel(batch: Batch, n_steps: int, dtau: float, position_update: str,
             vz += a
             b *= dtau
             vx += b
-        # the bed (Eq. du): a = mu |vz| where impacting, else 0
+        # the bed: z <= 0 -> z = 0; the impact speed |vz| (where z' < 0) is removed from vz
+        # (-> 0) and Eq. (du) applied: vx -= clip(vx, -mu |vz|, mu |vz|), i.e.
+        # vx - sign(vx) mu |vz| if |vx| > mu |vz| else 0, exactly.
         np.less_equal(z, 0.0, out=hit)
-        if hit.any():
-            np.maximum(z, 0.0, out=z)
-            np.less(vz, 0.0, out=down)
-            down &= hit
-            np.negative(vz, out=a)
-            a *= mu
-            a *= down
-            np.abs(vx, out=b)
-            b -= a
-            np.maximum(b, 0.0, out=b)
-            np.copysign(b, vx, out=vx)
-            vz[down] = 0.0
-            contact = hit & (vz <= 0.0)
-        else:
-            contact = hit
+        np.maximum(z, 0.0, out=z)
+        np.minimum(vz, 0.0, out=q)
+        q *= hit  # q = -(impact speed) where z' < 0 at the bed, else 0
+        vz -= q
+        q *= mu
+        np.maximum(vx, q, out=a)
+        np.negative(q, out=q)
+        np.minimum(a, q, out=a)
+        vx -= a
+        contact = hit & (vz <= 0.0)
         recorder.record(n + 1, x, z, vx, vz, contact)
 
 
@@ -277,11 +274,11 @@ def _simulate_events(p: ReducedParams, periods: float, dtau: float, rtol: float,
     n = n_steps_for(periods, dtau)
     tau = tau_grid(n, dtau)
     t_end = float(tau[-1])
-    inv_h, ginv, ph = 1.0 / p.h_m, 1.0 / p.gamma, p.phi0
+    scale, ginv, ph = cutoff_scale(p.h_m, p.cutoff), 1.0 / p.gamma, p.phi0
     buf = np.empty(())
 
     def cut(zz: float) -> float:
-        return float(_cutoff_into(np.asarray(max(zz, 0.0)), inv_h, p.cutoff, buf))
+        return float(_cutoff_into(np.asarray(max(zz, 0.0)), scale, p.cutoff, buf))
 
     def flight_rhs(t: float, y: np.ndarray) -> list[float]:
         c = cut(y[1])

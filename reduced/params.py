@@ -28,18 +28,23 @@ Z0_DEFAULT = 0.5
 as in Fig. traj3 (first touchdown near tau ~ 5)."""
 
 
-def _cutoff_into(z_bar: np.ndarray, inv_h: np.ndarray | float, law: str, out: np.ndarray
+def cutoff_scale(h: np.ndarray | float, law: str) -> np.ndarray | float:
+    """The factor k with which :func:`_cutoff_into` multiplies z: -1/h ("exp"), 1/h ("cubic")."""
+    return -1.0 / h if law == "exp" else 1.0 / h
+
+
+def _cutoff_into(z_bar: np.ndarray, scale: np.ndarray | float, law: str, out: np.ndarray
                  ) -> np.ndarray:
     """Write the cutoff of non-negative heights ``z_bar`` into ``out`` (the one formula).
 
-    ``inv_h`` is 1/h (scalar or broadcastable array). Used by :func:`suction_cutoff` and by
-    the integrators' inner loop, which guarantees z >= 0 and so skips the clamp.
+    ``scale`` is :func:`cutoff_scale` (h) (scalar or broadcastable array). Used by
+    :func:`suction_cutoff` and by the integrators' inner loops, which keep z >= 0 and so
+    skip the clamp.
     """
-    np.multiply(z_bar, inv_h, out=out)
-    if law == "exp":  # Eqs. (az), (ax)
-        np.negative(out, out=out)
+    np.multiply(z_bar, scale, out=out)
+    if law == "exp":  # exp(-z/h), Eqs. (az), (ax)
         np.exp(out, out=out)
-    else:  # Eq. (z3)
+    else:  # 1/(1 + (z/h)^3), Eq. (z3)
         np.multiply(out * out, out, out=out)
         np.add(out, 1.0, out=out)
         np.reciprocal(out, out=out)
@@ -59,7 +64,7 @@ def suction_cutoff(z_bar: np.ndarray | float, *, law: str = "exp", h: float = 0.
     h = check_real("h", h, lo=0.0, lo_open=True)
     z = np.maximum(np.asarray(z_bar, dtype=float), 0.0)
     out = np.empty_like(z)
-    return _cutoff_into(z, 1.0 / h, law, out)
+    return _cutoff_into(z, cutoff_scale(h, law), law, out)
 
 
 @dataclass(frozen=True)

@@ -63,10 +63,9 @@ class _MetricsRecorder:
         self.w = M.speed_weights(self.tau, transient_tau)
         self.late = self.tau > transient_tau
         self.speed = np.zeros(n)
-        self.n_contact = np.zeros(n, dtype=np.int64)
+        self.tmp = np.zeros(n)
         self.zmax = np.zeros(n)
-        self.last_takeoff = np.full(n, np.nan)
-        self.events: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = []
+        self.events: list[tuple[int, np.ndarray, np.ndarray, np.ndarray]] = []
         # strobe samples: point i needs the states at steps j and j + 1 of each strobe time
         tau_end = float(self.tau[-1])
         start = M.gait_window_start(tau_end, transient_tau)
@@ -86,32 +85,25 @@ class _MetricsRecorder:
         self.need = {k: tuple(np.array(c) for c in zip(*v, strict=True)) for k, v in need.items()}
 
     def start(self, x, z, vx, vz, contact) -> None:  # noqa: ANN001
-        self.prev = contact.copy()
-        self._sample(0, x, z, vx, vz, contact)
+        self.initial = contact.copy()
+        self.prev = self.initial
+        self._sample(0, x, z, vx, vz)
 
     def record(self, n, x, z, vx, vz, contact) -> None:  # noqa: ANN001
-        changed = contact != self.prev
-        if changed.any():
-            idx = np.flatnonzero(changed)
-            down = contact[idx]
-            td, to = idx[down], idx[~down]
-            if td.size:
-                self.events.append((np.full(td.size, n), td, self.last_takeoff[td],
-                                    self.zmax[td].copy()))
-            if to.size:
-                self.events.append((np.full(to.size, n), to, np.full(to.size, -1.0),
-                                    np.zeros(to.size)))
-                self.last_takeoff[to] = self.tau[n]
-                self.zmax[to] = 0.0
-            self.prev = contact.copy()
-        self._sample(n, x, z, vx, vz, contact)
+        # an event is the first sample of a new phase (as events_from_contact); the apex of
+        # a flight is the running max of z since its lift-off, read at its touchdown
+        idx = np.flatnonzero(contact != self.prev)
+        if idx.size:
+            self.events.append((n, idx, contact[idx], self.zmax[idx]))
+            self.zmax[idx] = 0.0
+        self.prev = contact  # the kernel makes a new array each step
+        self._sample(n, x, z, vx, vz)
 
-    def _sample(self, n, x, z, vx, vz, contact) -> None:  # noqa: ANN001
+    def _sample(self, n, x, z, vx, vz) -> None:  # noqa: ANN001
         np.maximum(self.zmax, z, out=self.zmax)
         if self.w[n] != 0.0:
-            self.speed += self.w[n] * x
-        if self.late[n]:
-            self.n_contact += contact
+            np.multiply(x, self.w[n], out=self.tmp)
+            self.speed += self.tmp
         if n in self.need:
             pts, slots, which = self.need[n]
             state = np.stack([z[pts], vx[pts], vz[pts]], axis=-1)
@@ -119,24 +111,49 @@ class _MetricsRecorder:
             self.lo[pts[lo], slots[lo]] = state[lo]
             self.hi[pts[hi], slots[hi]] = state[hi]
 
+    def _late_contact_samples(self, step: np.ndarray, idx: np.ndarray, down: np.ndarray
+                              ) -> np.ndarray:
+        """Per point, the number of samples after the transient spent in contact."""
+        n_pts, t_len = self.initial.size, self.tau.size
+        first_late = int(np.argmax(self.late)) if self.late.any() else t_len
+        order = np.lexsort((step, idx))
+        step, idx, down = step[order], idx[order], down[order]
+        nxt = np.full(step.size, t_len)
+        same = idx[1:] == idx[:-1]
+        nxt[:-1][same] = step[1:][same]
+        span = np.maximum(nxt - np.maximum(step, first_late), 0) * down
+        count = np.bincount(idx, weights=span, minlength=n_pts)
+        first = np.full(n_pts, t_len)
+        first[idx[::-1]] = step[::-1]  # first event of each point
+        count += np.maximum(first - first_late, 0) * self.initial
+        return count
+
     def finish(self, batch: Batch, strobe_tol: float) -> dict[str, np.ndarray]:
         n = len(batch)
         if self.events:
-            step, idx, start, apex = (np.concatenate(c) for c in zip(*self.events, strict=True))
+            step = np.concatenate([np.full(e[1].size, e[0]) for e in self.events])
+            idx, down, apex = (np.concatenate(c) for c in list(zip(*self.events, strict=True))[1:])
         else:
-            step = idx = np.zeros(0, dtype=int)
-            start = apex = np.zeros(0)
+            step, idx = np.zeros(0, dtype=int), np.zeros(0, dtype=int)
+            down, apex = np.zeros(0, dtype=bool), np.zeros(0)
+        order = np.lexsort((step, idx))  # per point, in time
+        step, idx, down, apex = step[order], idx[order], down[order], apex[order]
         t_ev = self.tau[step]
-        is_to = start == -1.0
         late = t_ev > self.transient_tau
-        to_rows = is_to & late
+        # the flight a touchdown ends began at the point's previous event, if a lift-off
+        prev_to = np.zeros(step.size, dtype=bool)
+        prev_to[1:] = (idx[1:] == idx[:-1]) & ~down[:-1]
+        start = np.full(step.size, -np.inf)
+        start[1:] = t_ev[:-1]
+        to_rows = ~down & late
         takeoffs = _padded(idx[to_rows], t_ev[to_rows], n)
-        flights = ~is_to & (start > self.transient_tau)  # completed flights begun late
+        flights = down & prev_to & (start > self.transient_tau)  # completed, begun late
         apexes = _padded(idx[flights], apex[flights], n)
-        td_rows = ~is_to & late
+        td_rows = down & late
         touchdown_phase = M.motor_phase(t_ev[td_rows], batch.phi0[idx[td_rows]])
         med, mx = M.hop_height_stats(apexes)
         samples = M.lerp(self.lo, self.hi, self.weight[..., None])
+        n_late = int(np.count_nonzero(self.late))
         return {
             "speed_a_omega": self.speed,
             "median_hop_height_a": med,
@@ -144,7 +161,8 @@ class _MetricsRecorder:
             "n_flights": np.count_nonzero(np.isfinite(takeoffs), axis=-1),
             "touchdown_interval": M.touchdown_interval(takeoffs),
             "gait_period": M.gait_period(samples, strobe_tol),
-            "contact_fraction": self.n_contact / max(int(self.late.sum()), 1),
+            "contact_fraction": (self._late_contact_samples(step, idx, down) / n_late
+                                 if n_late else np.full(n, np.nan)),
             "liftoff_phase_rad": M.liftoff_phase(takeoffs, batch.phi0),
             "touchdown_phase_rad": _padded(idx[td_rows], touchdown_phase, n),
         }
