@@ -1,0 +1,202 @@
+"""Aerodynamic suction and horizontal drag on the base: an ``mjcb_passive`` callback.
+
+The paper's 2D model (Sec. 4, Eqs. ddotz, az, x, ax; alternative cutoff Eq. z3) has, per
+unit mass, a vertical damping -alpha_z omega v_z c(z/A) and a horizontal one
+-alpha_x omega v_x c(z/A), with c the cutoff law (``reduced.suction_cutoff``). On the
+whole 3D mechanism of mass M that is the force
+
+    F_z = -M alpha_z omega v_z c(gap / A),     F_h = -M alpha_x omega v_h c(gap / A)
+
+(v_h: both horizontal components). Here the base's underside is split into an n x n grid
+of patches; patch k carries the weight w_k (its area fraction, sum 1), its own gap above
+the bed (:func:`hopper_mj.bed.height_above_bed_m`) and its own velocity v + w x r_k, and
+the force acts at the patch point, so a tilted or rocking platform feels a torque. For a
+level, non-rotating platform the patch forces sum exactly to the 2D model's force.
+
+Parameters live in the model itself, in the custom numeric field ``hopper_aero`` written
+by the builder, so any number of models in one process each get their own law, and a
+native (C) implementation can read the same numbers. Layout (version 1), a flat array:
+
+    [0]  version (= 1)
+    [1]  body id of the platform (the body the forces act on)
+    [2]  geom id of the bed (-1: no bed, no force)
+    [3]  n_patch (number of patches)
+    [4]  M, total mechanism mass (kg)
+    [5]  omega, motor angular frequency (rad/s)
+    [6]  alpha_z (Eq. az)
+    [7]  alpha_x (Eq. ax)
+    [8]  A, recoil amplitude (m): the length unit of the cutoff
+    [9]  cutoff law: 0 = exp(-z/h) (Eq. az), 1 = 1 / (1 + (z/h)^3) (Eq. z3)
+    [10] h, the cutoff height in units of A (h_m, or h_PP / A for the cubic law)
+    [11 + 4k .. 14 + 4k] patch k: x, y, z in the platform body frame (m), weight w_k
+
+Install after compiling (MuJoCo issue #1014: a Python passive callback installed while a
+model compiles can make the compile fail), and scope it::
+
+    with hopper_mj.aero.installed(model):
+        mujoco.mj_step(model, data, nstep=1000)
+"""
+
+from __future__ import annotations
+
+import contextlib
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from hopper_mj.bed import BedSurface, height_above_bed_m
+from reduced import suction_cutoff
+
+NUMERIC_NAME = "hopper_aero"
+LAYOUT_VERSION = 1
+HEADER_SIZE = 11
+PATCH_STRIDE = 4
+CUTOFF_CODES = {"exp": 0, "cubic": 1}
+
+
+def patch_grid(length_m: float, width_m: float, thickness_m: float, n: int) -> np.ndarray:
+    """Centres and weights of an n x n grid on the base underside, shape (n*n, 4).
+
+    Columns: x, y, z in the platform frame (origin at the base box centre, z up, so the
+    underside is z = -thickness/2), and the area weight 1/n^2.
+    """
+    xs = (np.arange(n) + 0.5) / n * length_m - 0.5 * length_m
+    ys = (np.arange(n) + 0.5) / n * width_m - 0.5 * width_m
+    gx, gy = np.meshgrid(xs, ys, indexing="ij")
+    out = np.empty((n * n, 4))
+    out[:, 0] = gx.ravel()
+    out[:, 1] = gy.ravel()
+    out[:, 2] = -0.5 * thickness_m
+    out[:, 3] = 1.0 / (n * n)
+    return out
+
+
+def pack(*, body_id: int, bed_geom_id: int, mass_kg: float, omega_rad_s: float, alpha_z: float,
+         alpha_x: float, amplitude_m: float, cutoff: str, h: float,
+         patches: np.ndarray) -> np.ndarray:
+    """The ``hopper_aero`` numeric array (layout version 1, see the module docstring)."""
+    patches = np.asarray(patches, dtype=float).reshape(-1, PATCH_STRIDE)
+    header = [LAYOUT_VERSION, body_id, bed_geom_id, len(patches), mass_kg, omega_rad_s,
+              alpha_z, alpha_x, amplitude_m, CUTOFF_CODES[cutoff], h]
+    return np.concatenate([np.asarray(header, dtype=float), patches.ravel()])
+
+
+@dataclass(frozen=True)
+class AeroLaw:
+    """The unpacked ``hopper_aero`` parameters of one model (cached per model)."""
+
+    body_id: int
+    bed: BedSurface
+    mass_kg: float
+    omega_rad_s: float
+    alpha_z: float
+    alpha_x: float
+    amplitude_m: float
+    cutoff: str
+    h: float
+    patch_pos_m: np.ndarray  # (n, 3), platform frame
+    patch_weight: np.ndarray  # (n,)
+
+    @classmethod
+    def from_model(cls, model: mujoco.MjModel) -> AeroLaw | None:
+        """Read the law from ``model``'s numeric field; None if the model has none."""
+        nid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_NUMERIC, NUMERIC_NAME)
+        if nid < 0:
+            return None
+        adr, size = int(model.numeric_adr[nid]), int(model.numeric_size[nid])
+        data = np.array(model.numeric_data[adr : adr + size])
+        if size < HEADER_SIZE or int(data[0]) != LAYOUT_VERSION:
+            raise ValueError(
+                f"numeric {NUMERIC_NAME!r} has layout version {data[0] if size else None}; "
+                f"this code reads version {LAYOUT_VERSION} (rebuild the model)"
+            )
+        n = int(data[3])
+        if size != HEADER_SIZE + PATCH_STRIDE * n:
+            raise ValueError(f"numeric {NUMERIC_NAME!r} has size {size}, expected "
+                             f"{HEADER_SIZE + PATCH_STRIDE * n} for {n} patches")
+        patches = data[HEADER_SIZE:].reshape(n, PATCH_STRIDE)
+        codes = {v: k for k, v in CUTOFF_CODES.items()}
+        bed_id = int(data[2])
+        bed = BedSurface("none") if bed_id < 0 else BedSurface.from_model(model, bed_id)
+        return cls(
+            body_id=int(data[1]), bed=bed, mass_kg=data[4], omega_rad_s=data[5],
+            alpha_z=data[6], alpha_x=data[7], amplitude_m=data[8], cutoff=codes[int(data[9])],
+            h=data[10], patch_pos_m=patches[:, :3].copy(), patch_weight=patches[:, 3].copy(),
+        )
+
+    def patch_forces(self, xpos: np.ndarray, xmat: np.ndarray, lin_vel: np.ndarray,
+                     ang_vel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """World points (n, 3) and forces (n, 3) on the patches, for a body pose and twist.
+
+        ``xpos`` (3,) and ``xmat`` (3, 3) are the platform frame in world coordinates;
+        ``lin_vel`` (3,) the velocity of the frame origin and ``ang_vel`` (3,) the angular
+        velocity, both in world coordinates.
+        """
+        r = self.patch_pos_m @ xmat.T  # (n, 3) lever arms in world coordinates
+        points = xpos + r
+        vel = lin_vel + np.cross(ang_vel, r)
+        gap_a = height_above_bed_m(self.bed, points) / self.amplitude_m
+        c = suction_cutoff(gap_a, law=self.cutoff, h=self.h)
+        k = (self.mass_kg * self.omega_rad_s) * self.patch_weight * c  # (n,) N s/m per alpha
+        force = np.empty_like(vel)
+        force[:, 0] = -self.alpha_x * k * vel[:, 0]
+        force[:, 1] = -self.alpha_x * k * vel[:, 1]
+        force[:, 2] = -self.alpha_z * k * vel[:, 2]
+        return points, force
+
+    def wrench(self, model: mujoco.MjModel, data: mujoco.MjData) -> tuple[np.ndarray, np.ndarray]:
+        """Total force and torque about the platform origin (world coordinates) now."""
+        b = self.body_id
+        vel6 = np.empty(6)
+        mujoco.mj_objectVelocity(model, data, mujoco.mjtObj.mjOBJ_BODY, b, vel6, 0)
+        xpos = data.xpos[b]
+        points, force = self.patch_forces(xpos, data.xmat[b].reshape(3, 3), vel6[3:], vel6[:3])
+        total = force.sum(axis=0)
+        torque = np.cross(points - xpos, force).sum(axis=0)
+        return total, torque
+
+
+_registry: dict[int, tuple[mujoco.MjModel, AeroLaw | None]] = {}
+
+
+def law_of(model: mujoco.MjModel) -> AeroLaw | None:
+    """The (cached) law of ``model``; the cache holds the model so its address stays unique."""
+    entry = _registry.get(model._address)
+    if entry is None or entry[0] is not model:
+        entry = (model, AeroLaw.from_model(model))
+        _registry[model._address] = entry
+    return entry[1]
+
+
+def passive_callback(model: mujoco.MjModel, data: mujoco.MjData) -> None:
+    """The ``mjcb_passive`` callback: add the suction/drag wrench to ``qfrc_passive``.
+
+    Models without a ``hopper_aero`` numeric field are left untouched.
+    """
+    law = law_of(model)
+    if law is None or law.bed.kind == "none" or (law.alpha_z == 0 and law.alpha_x == 0):
+        return
+    force, torque = law.wrench(model, data)
+    mujoco.mj_applyFT(model, data, force, torque, data.xpos[law.body_id], law.body_id,
+                      data.qfrc_passive)
+
+
+@contextlib.contextmanager
+def installed(*models: mujoco.MjModel) -> Iterator[None]:
+    """Install :func:`passive_callback` for the block; restore the previous callback after.
+
+    Call it after compiling the models (MuJoCo issue #1014). Their laws are read and cached
+    on entry (so a malformed field fails here, not inside MuJoCo) and dropped on exit.
+    """
+    previous = mujoco.get_mjcb_passive()
+    for m in models:
+        law_of(m)
+    mujoco.set_mjcb_passive(passive_callback)
+    try:
+        yield
+    finally:
+        mujoco.set_mjcb_passive(previous)
+        for m in models:
+            _registry.pop(m._address, None)

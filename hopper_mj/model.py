@@ -1,0 +1,323 @@
+"""Build the MuJoCo hopper with MjSpec from :class:`~hopper_mj.params.HopperParams`.
+
+The builder is the single source of truth; the canonical files in ``models/`` are written
+from it by :func:`write_canonical` (a test checks they match). Frames (SI, radians):
+
+- world: z up, gravity -z; +x is the reduced model's forward direction; the camera looks
+  along +y (it sees the x-z plane of the recoil circle, as in the paper's photographs).
+- body ``platform`` (joint ``root``: free, or ``root_x``/``root_z`` slides for
+  ``joint="planar"``): origin at the centre of the foam box geom ``base``.
+- body ``motor``: welded to the platform, origin on the motor axis, which is along y.
+- body ``rotor``: hinge ``rotor_hinge`` about +y through the motor axis; the eccentric mass
+  sits at (0, 0, r_e) in the rotor frame, so at hinge angle q it is at r_e (sin q, 0, cos q)
+  from the axis and, in free space, the platform accelerates as A omega^2 (sin q, 0, cos q):
+  q = tau + phi0 reproduces the forcing cos(tau + phi0) in z and sin(tau + phi0) in x of
+  Eqs. (ddotz) and (x).
+- site ``led`` at the pinhole of the LED geom ``led_lamp``, facing the camera (-y).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from hopper_mj import aero
+from hopper_mj.bed import add_bed
+from hopper_mj.params import HopperParams
+
+MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
+CANONICAL_FILES = {"hopper.xml": False, "scene_plane.xml": True}  # file -> with the bed
+
+# Names the renderer and the recorder rely on.
+PLATFORM, ROOT, BASE, MOTOR, ROTOR = "platform", "root", "base", "motor", "rotor"
+HINGE, ACTUATOR, LED_SITE, LED_GEOM = "rotor_hinge", "rotor_drive", "led", "led_lamp"
+KEYFRAME = "start"
+
+# Drive gains of drive="constant", in units of the rotor inertia I_r and the timestep dt:
+# kv dt = DRIVE_KV_STEPS I_r (the velocity error decays ~20x per step; implicit in
+# implicitfast, so stable), kp = DRIVE_KP_FRACTION kv / dt (the phase error relaxes over
+# ~1/0.05 = 20 steps; kp dt / kv << 2 keeps the explicit position term stable).
+DRIVE_KV_STEPS = 20.0
+DRIVE_KP_FRACTION = 0.05
+ACT_RANGE_RAD = 1.0e9  # the integrated phase reference; ~5e5 s of running at 285 Hz
+
+MOUNT_THICKNESS_M = 2.0e-3  # foam block + tape beside each flat motor face (our estimate)
+LED_RADIUS_M = 1.5e-3  # a 3 mm LED (Sec. 2: "small clear blue LED")
+LED_HALF_LENGTH_M = 2.0e-3
+
+
+@dataclass(frozen=True)
+class Layout:
+    """Where the parts sit, in the platform frame (derived from the params)."""
+
+    motor_axis_m: tuple[float, float, float]
+    mount_y_m: float  # |y| of the mounting-block centres relative to the motor axis
+    mount_half_m: tuple[float, float, float]
+    led_pos_m: tuple[float, float, float]
+    led_site_m: tuple[float, float, float]
+    rotor_geom_radius_m: float
+    rotor_geom_half_length_m: float
+    mount_mass_kg: tuple[float, float]  # (+y block, -y block)
+
+    @classmethod
+    def of(cls, p: HopperParams) -> Layout:
+        top = 0.5 * p.platform_thickness_m
+        ox, oy = p.motor_offset_m
+        axis = (ox, oy, top + p.motor_height_m)
+        mount_half = (0.4 * p.motor_diameter_m, 0.5 * MOUNT_THICKNESS_M,
+                      0.4 * p.motor_diameter_m)
+        mount_y = 0.5 * p.motor_thickness_m + 0.5 * MOUNT_THICKNESS_M
+        led_y = oy - (0.5 * p.motor_thickness_m + MOUNT_THICKNESS_M + LED_HALF_LENGTH_M + 0.5e-3)
+        led = (ox, led_y, top + LED_RADIUS_M)
+        site = (ox, led_y - LED_HALF_LENGTH_M, top + LED_RADIUS_M)
+        r_g = 0.6 * min(p.rotor_radius_m, 0.5 * p.motor_diameter_m - p.rotor_radius_m)
+        # The fixings are split between the two blocks so that, with the LED in front
+        # (-y), the centre of mass stays in the rotor's plane (no roll/yaw forcing from the
+        # recoil); if the LED is too heavy for that, the -y block gets nothing.
+        moment = p.led_mass_kg * (oy - led_y)  # LED moment about the rotor plane, kg m
+        diff = min(moment / mount_y, p.fixings_mass_kg)
+        masses = (0.5 * (p.fixings_mass_kg + diff), 0.5 * (p.fixings_mass_kg - diff))
+        return cls(axis, mount_y, mount_half, led, site, r_g, 0.3 * p.motor_thickness_m, masses)
+
+
+def rotor_inertia_kg_m2(p: HopperParams) -> float:
+    """Moment of inertia of the eccentric rotor about the hinge (a small y-cylinder at r_e)."""
+    lay = Layout.of(p)
+    return p.rotor_mass_kg * (p.rotor_radius_m**2 + 0.5 * lay.rotor_geom_radius_m**2)
+
+
+def drive_gains(p: HopperParams) -> tuple[float, float]:
+    """(kp N m/rad, kv N m s/rad) of the constant-speed drive for this rotor and timestep."""
+    kv = DRIVE_KV_STEPS * rotor_inertia_kg_m2(p) / p.timestep_s
+    return DRIVE_KP_FRACTION * kv / p.timestep_s, kv
+
+
+_Y_AXIS_QUAT = [math.sqrt(0.5), math.sqrt(0.5), 0.0, 0.0]  # turns a geom's z axis onto -y
+
+
+def build_spec(params: HopperParams | None = None, *, scene: bool = True) -> mujoco.MjSpec:
+    """The MjSpec of the hopper; ``scene=True`` adds the bed, light and camera.
+
+    ``scene=False`` is the mechanism alone in free space (no bed; the suction field says
+    "no bed", so the callback applies nothing).
+    """
+    p = HopperParams() if params is None else params
+    spec = mujoco.MjSpec()
+    spec.modelname = "hopper_scene" if scene else "hopper"
+    spec.compiler.degree = False
+    spec.compiler.autolimits = True
+    opt = spec.option
+    opt.timestep = p.timestep_s
+    opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    opt.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    opt.gravity = [0.0, 0.0, -p.gravity_m_s2]
+    solref = (p.solref_timeconst_s, p.solref_dampratio)
+    lay = Layout.of(p)
+
+    spec.add_material(name="foam", rgba=[0.95, 0.55, 0.65, 1.0])
+    spec.add_material(name="metal", rgba=[0.7, 0.7, 0.72, 1.0], specular=0.8)
+    spec.add_material(name="brass", rgba=[0.8, 0.65, 0.3, 1.0])
+    spec.add_material(name="tape", rgba=[0.85, 0.85, 0.8, 1.0])
+    spec.add_material(name="led_glow", rgba=[0.2, 0.4, 1.0, 1.0], emission=1.0)
+
+    if scene:
+        add_bed(spec, kind=p.bed, substrate=p.substrate, mu=p.mu, solref=solref)
+        spec.worldbody.add_light(name="sun", pos=[0, -0.3, 0.5], dir=[0, 0.5, -1],
+                                 type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL)
+
+    z0 = 0.5 * p.platform_thickness_m + p.initial_gap_m
+    platform = spec.worldbody.add_body(name=PLATFORM, pos=[0.0, 0.0, z0])
+    if p.joint == "free":
+        platform.add_freejoint(name=ROOT)
+    else:
+        for name, axis in ((ROOT + "_x", [1, 0, 0]), (ROOT + "_z", [0, 0, 1])):
+            platform.add_joint(name=name, type=mujoco.mjtJoint.mjJNT_SLIDE, axis=axis)
+    platform.add_geom(
+        name=BASE, type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=[0.5 * p.platform_length_m, 0.5 * p.platform_width_m, 0.5 * p.platform_thickness_m],
+        mass=p.platform_mass_kg, friction=[p.mu, 0.0, 0.0], condim=3, solref=list(solref),
+        material="foam",
+    )
+    ax, ay, az = lay.motor_axis_m
+    for sign, name, mass in ((1, "mount_pos", lay.mount_mass_kg[0]),
+                             (-1, "mount_neg", lay.mount_mass_kg[1])):
+        platform.add_geom(
+            name=name, type=mujoco.mjtGeom.mjGEOM_BOX, size=list(lay.mount_half_m),
+            pos=[ax, ay + sign * lay.mount_y_m, 0.5 * p.platform_thickness_m
+                 + lay.mount_half_m[2]],
+            mass=mass, contype=0, conaffinity=0, material="tape",
+        )
+    platform.add_geom(
+        name=LED_GEOM, type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+        size=[LED_RADIUS_M, LED_HALF_LENGTH_M, 0], pos=list(lay.led_pos_m), quat=_Y_AXIS_QUAT,
+        mass=p.led_mass_kg, contype=0, conaffinity=0, material="led_glow",
+    )
+    platform.add_site(name=LED_SITE, pos=list(lay.led_site_m), size=[0.4e-3, 0, 0],
+                      rgba=[0.6, 0.8, 1.0, 1.0])
+    if scene:
+        # looks along +y at the x-z plane of the recoil circle, following the platform
+        platform.add_camera(name="side", pos=[0.0, -0.15, 0.0], xyaxes=[1, 0, 0, 0, 0, 1],
+                            mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM)
+
+    motor = platform.add_body(name=MOTOR, pos=[ax, ay, az])
+    motor.add_geom(
+        name="motor_case", type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+        size=[0.5 * p.motor_diameter_m, 0.5 * p.motor_thickness_m, 0], quat=_Y_AXIS_QUAT,
+        mass=p.motor_case_mass_kg, contype=0, conaffinity=0, material="metal",
+    )
+    rotor = motor.add_body(name=ROTOR)
+    rotor.add_joint(name=HINGE, type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 1, 0])
+    rotor.add_geom(
+        name="eccentric", type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+        size=[lay.rotor_geom_radius_m, lay.rotor_geom_half_length_m, 0],
+        pos=[0.0, 0.0, p.rotor_radius_m], quat=_Y_AXIS_QUAT, mass=p.rotor_mass_kg,
+        contype=0, conaffinity=0, material="brass",
+    )
+
+    act = spec.add_actuator(name=ACTUATOR, target=HINGE, trntype=mujoco.mjtTrn.mjTRN_JOINT)
+    act.gaintype = mujoco.mjtGain.mjGAIN_FIXED
+    act.biastype = mujoco.mjtBias.mjBIAS_AFFINE
+    if p.drive == "constant":
+        # An integrated-velocity servo: act = integral of ctrl (= omega) is the phase
+        # reference, force = kp (act - q) - kv qdot; act starts kv omega / kp ahead of q so
+        # that at q = omega t + phi0 the servo torque is zero.
+        kp, kv = drive_gains(p)
+        act.dyntype = mujoco.mjtDyn.mjDYN_INTEGRATOR
+        act.gainprm[0] = kp
+        act.biasprm[:3] = [0.0, -kp, -kv]
+        act.actlimited = True
+        act.actrange = [-ACT_RANGE_RAD, ACT_RANGE_RAD]
+    else:
+        # DC motor: torque = stall (1 - qdot / omega_free), ctrl = 1 (full voltage).
+        tau = p.stall_torque_n_m
+        act.dyntype = mujoco.mjtDyn.mjDYN_NONE
+        act.gainprm[0] = tau
+        act.biasprm[:3] = [0.0, 0.0, -tau / p.omega_rad_s]
+        act.ctrllimited = True
+        act.ctrlrange = [0.0, 1.0]
+
+    n_patch = p.aero_patches**2
+    spec.add_numeric(name=aero.NUMERIC_NAME, size=aero.HEADER_SIZE + aero.PATCH_STRIDE * n_patch,
+                     data=[0.0] * (aero.HEADER_SIZE + aero.PATCH_STRIDE * n_patch))
+    _fill_aero_numeric(spec, p, scene=scene)
+    qpos, qvel, actv, ctrl = start_state(p, spec.compile())
+    spec.add_key(name=KEYFRAME, qpos=qpos, qvel=qvel, act=actv, ctrl=ctrl)
+    return spec
+
+
+def _fill_aero_numeric(spec: mujoco.MjSpec, p: HopperParams, *, scene: bool) -> None:
+    """Write the suction law into the ``hopper_aero`` numeric (ids from a trial compile)."""
+    model = spec.compile()
+    body_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, PLATFORM)
+    bed_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "bed") if scene else -1
+    on = p.aero
+    data = aero.pack(
+        body_id=body_id, bed_geom_id=bed_id, mass_kg=p.mass_kg, omega_rad_s=p.omega_rad_s,
+        alpha_z=p.resolved_alpha_z if on else 0.0, alpha_x=p.alpha_x if on else 0.0,
+        amplitude_m=p.amplitude_m, cutoff=p.cutoff, h=p.h_m,
+        patches=aero.patch_grid(p.platform_length_m, p.platform_width_m,
+                                p.platform_thickness_m, p.aero_patches),
+    )
+    spec.numeric(aero.NUMERIC_NAME).data = data.tolist()
+
+
+def start_state(p: HopperParams, model: mujoco.MjModel | None = None, *,
+                phase_jitter_rad: float = 0.0,
+                gap_jitter_m: float = 0.0) -> tuple[list[float], list[float], list[float],
+                                                    list[float]]:
+    """(qpos, qvel, act, ctrl) of the start: level, ``initial_gap_m`` above the bed, the
+    rotor at phase phi0 and speed omega, and the platform on its free-space recoil orbit.
+
+    The closed form puts the platform on the recoil circle, velocity -A omega (cos q, 0,
+    -sin q), so the total momentum is zero (Eq. 1). A rotor whose axis is above the
+    platform's centre of mass also rocks the platform; started from rest, that rocking
+    (and the first-order error of one step at omega dt ~ 0.04) would add a constant
+    spin and drift. With ``model`` given, one motor period is simulated in free space and
+    the period-mean platform angular velocity and centre-of-mass velocity are subtracted
+    (twice; the response is linear), so the start is on the periodic free-space orbit.
+    """
+    q0 = p.phi0_rad + phase_jitter_rad
+    w = p.omega_rad_s
+    z0 = 0.5 * p.platform_thickness_m + p.initial_gap_m + gap_jitter_m
+    vx, vz = -p.amplitude_m * w * math.cos(q0), p.amplitude_m * w * math.sin(q0)
+    if p.joint == "free":
+        qpos = [0.0, 0.0, z0, 1.0, 0.0, 0.0, 0.0, q0]
+        qvel = [vx, 0.0, vz, 0.0, 0.0, 0.0, w]
+    else:
+        # slide joints measure from the body's spec position z = T/2 + initial_gap_m
+        qpos = [0.0, gap_jitter_m, q0]
+        qvel = [vx, vz, w]
+    if p.drive == "constant":
+        kp, kv = drive_gains(p)
+        act, ctrl = [q0 + kv * w / kp], [w]
+    else:
+        act, ctrl = [], [1.0]
+    if model is not None:
+        qvel = _settle_twist(p, model, qpos, qvel, act, ctrl)
+    return qpos, qvel, act, ctrl
+
+
+def _settle_twist(p: HopperParams, model: mujoco.MjModel, qpos: list[float],
+                  qvel: list[float], act: list[float], ctrl: list[float]) -> list[float]:
+    """Correct the platform twist so that its period means vanish in free space."""
+    m = copy.copy(model)
+    m.opt.gravity[:] = 0.0
+    m.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+    d = mujoco.MjData(m)
+    n = max(1, round(2 * math.pi / (p.omega_rad_s * p.timestep_s)))
+    v = np.array(qvel, dtype=float)
+    lin = slice(0, 3) if p.joint == "free" else slice(0, 2)
+    for _ in range(2):
+        mujoco.mj_resetData(m, d)
+        d.qpos[:], d.qvel[:], d.ctrl[:] = qpos, v, ctrl
+        d.act[:] = act
+        com_vel, ang_vel = np.zeros(3), np.zeros(3)
+        for _ in range(n):
+            mujoco.mj_step(m, d)
+            mujoco.mj_subtreeVel(m, d)
+            com_vel += d.subtree_linvel[0] / n
+            if p.joint == "free":
+                ang_vel += d.qvel[3:6] / n
+        if p.joint == "free":
+            v[3:6] -= ang_vel
+            v[lin] -= com_vel
+        else:
+            v[lin] -= com_vel[[0, 2]]
+    return v.tolist()
+
+
+def build_model(params: HopperParams | None = None, *, scene: bool = True,
+                **kwargs: Any) -> mujoco.MjModel:
+    """The compiled MjModel of ``params`` (or of ``HopperParams(**kwargs)``)."""
+    if params is not None and kwargs:
+        raise ValueError("give either params or keyword parameters, not both")
+    p = params if params is not None else HopperParams(**kwargs)
+    return build_spec(p, scene=scene).compile()
+
+
+def to_xml(params: HopperParams | None = None, *, scene: bool = True) -> str:
+    """MJCF text of the model that plain MuJoCo loads (``MjModel.from_xml_string``)."""
+    return build_spec(params, scene=scene).to_xml()
+
+
+def write_canonical(directory: str | Path = MODELS_DIR) -> list[Path]:
+    """Write the canonical default-parameter models (``hopper.xml``, ``scene_plane.xml``)."""
+    from hopper_mj.io import atomic_write_bytes
+
+    out = []
+    for name, scene in CANONICAL_FILES.items():
+        path = Path(directory) / name
+        atomic_write_bytes(path, to_xml(HopperParams(), scene=scene).encode())
+        out.append(path)
+    return out
+
+
+def total_mass_kg(model: mujoco.MjModel) -> float:
+    """Mass of everything that moves (all bodies but the world)."""
+    return float(np.sum(model.body_mass[1:]))

@@ -1,0 +1,253 @@
+"""The physical parameters of the 3D model: one frozen, validated dataclass, SI units.
+
+Every number the MuJoCo model is built from lives in :class:`HopperParams` (or is derived
+from its fields by a property here), so a model, a trajectory and its sidecar are fully
+described by one object. Defaults come from the paper (``reduced.paper``, Sec. 2 and
+Table 1) or are our estimates, marked as such; the model card ``models/README.md`` says
+where each comes from.
+
+Inputs that may be derived are ``None`` by default and resolved by properties, so
+``dataclasses.replace(p, voltage_v=3.0)`` re-derives the frequency and alpha_z:
+
+- frequency: ``frequency_hz`` if given, else ``reduced.paper.frequency_at_voltage(voltage_v)``,
+  else 5.5 V (285 Hz, Sec. 2).
+- alpha_z: given, else from the substrate's flow slope S through Eq. (alphaz_meas)
+  (``reduced.physics.alpha_z_from_slope``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import Any
+
+from reduced import paper
+from reduced.validate import check_choice, check_int, check_real
+
+JOINTS = ("free", "planar")
+DRIVES = ("constant", "dc")
+CUTOFFS = ("exp", "cubic")
+BEDS = ("plane",)
+
+DEFAULT_VOLTAGE_V = 5.5  # the paper's fastest case, 285 Hz (Sec. 2)
+
+# alpha_x (Eq. ax), tuned on poppy seeds at 5.5 V so the free-joint model moves at the
+# measured 30 cm/s (0.57 A omega, Sec. 4.1), as the paper tuned it for the 2D model.
+# How: docs/mujoco_model.md, "Tuning alpha_x"; regenerate with hopper_mj.simulate.tune_alpha_x.
+ALPHA_X_TUNED = 0.3
+
+
+@dataclass(frozen=True)
+class HopperParams:
+    """Everything the MuJoCo hopper is built from (SI; the unit is in each name).
+
+    Geometry and masses (Sec. 2, Table 1): a foam platform ``platform_length_m`` x
+    ``platform_width_m`` x ``platform_thickness_m`` at ``foam_density_kg_m3``; a coin motor
+    (``motor_diameter_m`` x ``motor_thickness_m``, ``motor_mass_kg`` including its rotor)
+    with its axis along y at ``motor_height_m`` above the platform's top face and
+    ``motor_offset_m`` = (x, y) from the platform centre; an eccentric rotor of mass
+    m_e = amplitude_m * mass_kg / rotor_radius_m at ``rotor_radius_m`` (so the free-space
+    recoil amplitude is A = m_e r_e / M, Eq. (1)); an LED of ``led_mass_kg``; the rest of
+    ``mass_kg`` (tape, foam blocks, wires, resistor) in two mounting blocks beside the motor.
+
+    Contact: Coulomb friction ``mu`` (Sec. 2: mu_s ~ 0.7), soft-contact ``solref`` =
+    (``solref_timeconst_s``, ``solref_dampratio``); ``timestep_s``.
+
+    Suction and drag (Eqs. az, ax, z3): ``alpha_z`` (None: Eq. alphaz_meas from the
+    substrate), ``alpha_x``, cutoff height ``h_m`` in units of A, ``cutoff`` law
+    ("exp" Eq. az or "cubic" Eq. z3), ``aero_patches`` per side of the base (n x n patches).
+
+    Drive: ``drive="constant"`` holds the rotor at omega = 2 pi f (the paper's assumption);
+    ``"dc"`` is a DC motor with torque stall_torque_n_m (1 - rate / omega).
+    ``joint="free"`` (6 dof) or ``"planar"`` (slide x and z only, the 2D model's dof).
+    """
+
+    substrate: str = "poppy"
+    voltage_v: float | None = None
+    frequency_hz: float | None = None
+    mass_kg: float = paper.MECHANISM_MASS_KG
+    amplitude_m: float = paper.RECOIL_AMPLITUDE_M
+    motor_mass_kg: float = paper.MOTOR_MASS_KG
+    rotor_radius_m: float = 2.5e-3
+    platform_length_m: float = paper.PLATFORM_LENGTH_M
+    platform_width_m: float = paper.PLATFORM_LENGTH_M
+    platform_thickness_m: float = paper.PLATFORM_THICKNESS_M
+    foam_density_kg_m3: float = paper.FOAM_DENSITY_KG_M3
+    motor_diameter_m: float = paper.MOTOR_DIAMETER_M
+    motor_thickness_m: float = 3.0e-3
+    motor_height_m: float = 0.5 * paper.MOTOR_DIAMETER_M
+    motor_offset_m: tuple[float, float] = (0.0, 0.0)
+    led_mass_kg: float = 0.05e-3
+    mu: float = paper.STATIC_FRICTION
+    timestep_s: float = 2.0e-5
+    solref_timeconst_s: float = 1.0e-4
+    solref_dampratio: float = 2.0
+    alpha_z: float | None = None
+    alpha_x: float = ALPHA_X_TUNED
+    h_m: float = 0.4
+    cutoff: str = "exp"
+    aero: bool = True
+    aero_patches: int = 4
+    joint: str = "free"
+    drive: str = "constant"
+    stall_torque_n_m: float = 3.0e-4
+    phi0_rad: float = 0.0
+    initial_gap_m: float = 0.3e-3
+    gravity_m_s2: float = paper.GRAVITY_M_S2
+    bed: str = "plane"
+
+    def __post_init__(self) -> None:
+        paper.substrate(self.substrate)  # ValueError listing the valid names
+        check_real("mass_kg", self.mass_kg, lo=0, lo_open=True, hi=1.0)
+        check_real("amplitude_m", self.amplitude_m, lo=0, lo_open=True, hi=5e-3)
+        check_real("motor_mass_kg", self.motor_mass_kg, lo=0, lo_open=True, hi=self.mass_kg)
+        check_real("rotor_radius_m", self.rotor_radius_m, lo=0, lo_open=True,
+                   hi=0.5 * self.motor_diameter_m, hi_open=True)
+        for name in ("platform_length_m", "platform_width_m", "platform_thickness_m"):
+            check_real(name, getattr(self, name), lo=0, lo_open=True, hi=1.0)
+        check_real("foam_density_kg_m3", self.foam_density_kg_m3, lo=0, lo_open=True, hi=2e4)
+        check_real("motor_diameter_m", self.motor_diameter_m, lo=0, lo_open=True,
+                   hi=min(self.platform_length_m, self.platform_width_m))
+        check_real("motor_thickness_m", self.motor_thickness_m, lo=0, lo_open=True,
+                   hi=self.motor_diameter_m)
+        check_real("motor_height_m", self.motor_height_m, lo=0.5 * self.motor_diameter_m,
+                   hi=0.1)
+        if not (isinstance(self.motor_offset_m, tuple) and len(self.motor_offset_m) == 2):
+            raise ValueError(f"motor_offset_m={self.motor_offset_m!r} must be a tuple (x, y) in m")
+        check_real("motor_offset_m[0]", self.motor_offset_m[0],
+                   lo=-0.5 * (self.platform_length_m - self.motor_diameter_m),
+                   hi=0.5 * (self.platform_length_m - self.motor_diameter_m))
+        check_real("motor_offset_m[1]", self.motor_offset_m[1],
+                   lo=-0.5 * (self.platform_width_m - 4 * self.motor_thickness_m),
+                   hi=0.5 * (self.platform_width_m - 4 * self.motor_thickness_m))
+        check_real("led_mass_kg", self.led_mass_kg, lo=0, lo_open=True, hi=self.mass_kg)
+        check_real("mu", self.mu, lo=0, hi=5)
+        check_real("timestep_s", self.timestep_s, lo=1e-7, hi=1e-3)
+        check_real("solref_timeconst_s", self.solref_timeconst_s, lo=2 * self.timestep_s,
+                   hi=1.0)
+        check_real("solref_dampratio", self.solref_dampratio, lo=0, lo_open=True, hi=100)
+        if self.alpha_z is not None:
+            check_real("alpha_z", self.alpha_z, lo=0, hi=1e3)
+        check_real("alpha_x", self.alpha_x, lo=0, hi=1e3)
+        check_real("h_m", self.h_m, lo=0, lo_open=True, hi=1e3)
+        check_choice("cutoff", self.cutoff, CUTOFFS)
+        if not isinstance(self.aero, bool):
+            raise ValueError(f"aero={self.aero!r} must be True or False")
+        check_int("aero_patches", self.aero_patches, lo=1, hi=32)
+        check_choice("joint", self.joint, JOINTS)
+        check_choice("drive", self.drive, DRIVES)
+        check_real("stall_torque_n_m", self.stall_torque_n_m, lo=0, lo_open=True, hi=1.0)
+        check_real("phi0_rad", self.phi0_rad, lo=-4 * math.pi, hi=4 * math.pi)
+        check_real("initial_gap_m", self.initial_gap_m, lo=0, hi=0.1)
+        check_real("gravity_m_s2", self.gravity_m_s2, lo=0, hi=100)
+        check_choice("bed", self.bed, BEDS)
+        if self.frequency_hz is not None:
+            check_real("frequency_hz", self.frequency_hz, lo=1, hi=1e4)
+        if self.voltage_v is not None:
+            f_v = paper.frequency_at_voltage(self.voltage_v)  # ValueError outside 3-5.5 V
+            if self.frequency_hz is not None and not math.isclose(
+                f_v, self.frequency_hz, rel_tol=1e-9
+            ):
+                raise ValueError(
+                    f"frequency_hz={self.frequency_hz!r} disagrees with voltage_v="
+                    f"{self.voltage_v!r} ({f_v:g} Hz, Sec. 2); give only one of them"
+                )
+        # Mass budget: the rotor must fit in the motor and the rest must be non-negative.
+        if self.rotor_mass_kg >= self.motor_mass_kg:
+            raise ValueError(
+                f"amplitude_m={self.amplitude_m!r} needs a rotor of {self.rotor_mass_kg:.3g} kg "
+                f"at rotor_radius_m={self.rotor_radius_m!r}, not below motor_mass_kg="
+                f"{self.motor_mass_kg!r}; lower amplitude_m or raise rotor_radius_m"
+            )
+        if self.fixings_mass_kg < 0:
+            raise ValueError(
+                f"mass_kg={self.mass_kg!r} is below platform + motor + LED "
+                f"({self.mass_kg - self.fixings_mass_kg:.4g} kg); valid range "
+                f"[{self.mass_kg - self.fixings_mass_kg:.4g}, 1]"
+            )
+
+    # --- derived quantities --------------------------------------------------------
+    @property
+    def resolved_frequency_hz(self) -> float:
+        """Motor frequency f (Hz): frequency_hz, else from voltage_v (Sec. 2), else 5.5 V."""
+        if self.frequency_hz is not None:
+            return float(self.frequency_hz)
+        volts = DEFAULT_VOLTAGE_V if self.voltage_v is None else self.voltage_v
+        return paper.frequency_at_voltage(volts)
+
+    @property
+    def omega_rad_s(self) -> float:
+        """Motor angular frequency omega = 2 pi f (rad/s)."""
+        return 2.0 * math.pi * self.resolved_frequency_hz
+
+    @property
+    def gamma(self) -> float:
+        """Acceleration parameter Gamma = A omega^2 / g, Eq. (Froude)."""
+        if self.gravity_m_s2 == 0:
+            return math.inf
+        from reduced import physics
+
+        return physics.acceleration_parameter(self.amplitude_m, self.resolved_frequency_hz,
+                                              self.gravity_m_s2)
+
+    @property
+    def resolved_alpha_z(self) -> float:
+        """alpha_z: given, or Eq. (alphaz_meas) from the substrate's flow slope S (Table 2)."""
+        if self.alpha_z is not None:
+            return float(self.alpha_z)
+        from reduced import physics
+
+        return float(
+            physics.alpha_z_from_slope(
+                paper.substrate(self.substrate).slope_m_s_pa,
+                length_m=self.platform_length_m,
+                mass_kg=self.mass_kg,
+                frequency_hz=self.resolved_frequency_hz,
+            )
+        )
+
+    @property
+    def platform_mass_kg(self) -> float:
+        """Foam platform mass: density x volume (Sec. 2: 0.0208 g/cm^3)."""
+        return (
+            self.foam_density_kg_m3
+            * self.platform_length_m
+            * self.platform_width_m
+            * self.platform_thickness_m
+        )
+
+    @property
+    def rotor_mass_kg(self) -> float:
+        """Eccentric mass m_e = A M / r_e, so that A = m_e r_e / M (Eq. 1)."""
+        return self.amplitude_m * self.mass_kg / self.rotor_radius_m
+
+    @property
+    def motor_case_mass_kg(self) -> float:
+        """Motor mass without its eccentric rotor."""
+        return self.motor_mass_kg - self.rotor_mass_kg
+
+    @property
+    def fixings_mass_kg(self) -> float:
+        """What is left of M for tape, foam blocks, wires and resistor (paper: total 1.4 g)."""
+        return self.mass_kg - self.platform_mass_kg - self.motor_mass_kg - self.led_mass_kg
+
+    @property
+    def bare_amplitude_m(self) -> float:
+        """A_bare = m_e r_e / m_motor: the bare motor's recoil (Sec. 2 measured ~0.5 mm)."""
+        return self.rotor_mass_kg * self.rotor_radius_m / self.motor_mass_kg
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain dict of the input fields (what the sidecar records)."""
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> HopperParams:
+        """Inverse of :meth:`to_dict` (lists from JSON become tuples)."""
+        data = dict(data)
+        if "motor_offset_m" in data:
+            data["motor_offset_m"] = tuple(data["motor_offset_m"])
+        return cls(**data)
+
+
+FIELDS = tuple(f.name for f in dataclasses.fields(HopperParams))

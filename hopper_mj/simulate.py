@@ -1,0 +1,288 @@
+"""Run the MuJoCo hopper and record a :class:`~hopper_mj.trajectory.Trajectory`.
+
+``simulate(substrate="poppy", voltage_v=5.5, duration_s=0.3, seed=0)`` builds the model
+from :class:`~hopper_mj.params.HopperParams`, installs the suction callback (after
+compiling, MuJoCo issue #1014), steps it, checks every sample for divergence, and returns
+the record. The same inputs and seed give bit-identical results.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+from pathlib import Path
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from hopper_mj import aero
+from hopper_mj import model as hm
+from hopper_mj.bed import BedSurface, height_above_bed_m
+from hopper_mj.errors import SimulationDiverged
+from hopper_mj.params import FIELDS, HopperParams
+from hopper_mj.trajectory import Trajectory
+from reduced.validate import check_real
+
+DEFAULT_SAMPLE_HZ = 10_000.0  # >= 35 samples per motor period at 285 Hz; 10x a 1000 fps video
+PHASE_JITTER_RAD = 1e-3  # half-width of the seeded initial rotor-phase jitter
+GAP_JITTER_M = 1e-6  # half-width of the seeded initial height jitter
+RUN_KEYS = ("duration_s", "seed", "sample_hz")
+SIMULATE_KEYS = FIELDS + RUN_KEYS  # every keyword simulate() accepts (the CLI checks these)
+
+
+def split_kwargs(kwargs: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
+    """(params fields, run options) of ``simulate``'s keywords; unknown keys raise."""
+    unknown = sorted(set(kwargs) - set(SIMULATE_KEYS))
+    if unknown:
+        raise ValueError(f"unknown parameter(s) {', '.join(unknown)}; valid: "
+                         f"{', '.join(SIMULATE_KEYS)}")
+    return ({k: v for k, v in kwargs.items() if k in FIELDS},
+            {k: v for k, v in kwargs.items() if k in RUN_KEYS})
+
+
+class Recorder:
+    """Named accessors over one model's MjData, and the sampled arrays of a run."""
+
+    def __init__(self, model: mujoco.MjModel, params: HopperParams, n_samples: int):
+        self.m, self.p = model, params
+        self.body = model.body(hm.PLATFORM).id
+        self.site = model.site(hm.LED_SITE).id
+        self.hinge_q = model.jnt_qposadr[model.joint(hm.HINGE).id]
+        self.hinge_v = model.jnt_dofadr[model.joint(hm.HINGE).id]
+        self.base = model.geom(hm.BASE).id
+        self.bed = BedSurface.from_model(model)
+        self.bottom = np.array([0.0, 0.0, -0.5 * params.platform_thickness_m])
+        n = n_samples
+        self.cols: dict[str, np.ndarray] = {
+            "time_s": np.empty(n), "pos_m": np.empty((n, 3)), "quat": np.empty((n, 4)),
+            "vel_m_s": np.empty((n, 3)), "ang_vel_rad_s": np.empty((n, 3)),
+            "gap_m": np.empty(n), "led_pos_m": np.empty((n, 3)),
+            "rotor_phase_rad": np.empty(n), "rotor_rate_rad_s": np.empty(n),
+            "in_contact": np.empty(n, dtype=bool), "normal_force_n": np.empty(n),
+            "qpos": np.empty((n, model.nq)), "qvel": np.empty((n, model.nv)),
+        }
+        self._vel6 = np.empty(6)
+        self._f6 = np.empty(6)
+
+    # named accessors -----------------------------------------------------------------
+    def base_gap_m(self, d: mujoco.MjData) -> float:
+        """Height of the base's bottom-face centre above the bed (signed)."""
+        point = d.xpos[self.body] + d.xmat[self.body].reshape(3, 3) @ self.bottom
+        return float(height_above_bed_m(self.bed, point, clip=False))
+
+    def rotor_phase_rad(self, d: mujoco.MjData) -> float:
+        return float(d.qpos[self.hinge_q])
+
+    def rotor_rate_rad_s(self, d: mujoco.MjData) -> float:
+        return float(d.qvel[self.hinge_v])
+
+    def normal_force_n(self, d: mujoco.MjData) -> float:
+        total = 0.0
+        for i in range(d.ncon):
+            mujoco.mj_contactForce(self.m, d, i, self._f6)
+            total += self._f6[0]
+        return total
+
+    def record(self, i: int, d: mujoco.MjData) -> None:
+        c, b = self.cols, self.body
+        c["time_s"][i] = d.time
+        c["pos_m"][i] = d.xpos[b]
+        c["quat"][i] = d.xquat[b]
+        mujoco.mj_objectVelocity(self.m, d, mujoco.mjtObj.mjOBJ_BODY, b, self._vel6, 0)
+        c["ang_vel_rad_s"][i] = self._vel6[:3]
+        c["vel_m_s"][i] = self._vel6[3:]
+        c["gap_m"][i] = self.base_gap_m(d)
+        c["led_pos_m"][i] = d.site_xpos[self.site]
+        c["rotor_phase_rad"][i] = self.rotor_phase_rad(d)
+        c["rotor_rate_rad_s"][i] = self.rotor_rate_rad_s(d)
+        c["in_contact"][i] = d.ncon > 0
+        c["normal_force_n"][i] = self.normal_force_n(d)
+        c["qpos"][i] = d.qpos
+        c["qvel"][i] = d.qvel
+
+
+def _warnings(d: mujoco.MjData) -> dict[str, int]:
+    return {mujoco.mjtWarning(i).name: int(w.number) for i, w in enumerate(d.warning)
+            if w.number}
+
+
+def _check(d: mujoco.MjData, p: HopperParams) -> None:
+    """SimulationDiverged on any MuJoCo warning or a non-finite state."""
+    warn = _warnings(d)
+    finite = np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()
+    if warn or not finite:
+        what = ", ".join(f"{k} x{v}" for k, v in warn.items()) or "non-finite state"
+        raise SimulationDiverged(
+            f"the MuJoCo run went wrong at t = {d.time:.6g} s ({what}) with timestep_s="
+            f"{p.timestep_s:g}, solref_timeconst_s={p.solref_timeconst_s:g}; try a smaller "
+            f"timestep_s (e.g. {p.timestep_s / 2:g}) or a larger solref_timeconst_s (keep "
+            f">= 5 timesteps)",
+            time_s=float(d.time),
+        )
+
+
+def initial_data(model: mujoco.MjModel, params: HopperParams, seed: int | None
+                 ) -> tuple[mujoco.MjData, float]:
+    """MjData at the start keyframe plus the seeded jitter; returns (data, rotor phase0)."""
+    d = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, d, model.key(hm.KEYFRAME).id)
+    phase0 = params.phi0_rad
+    if seed is not None:
+        rng = np.random.default_rng(seed)
+        dq = float(rng.uniform(-PHASE_JITTER_RAD, PHASE_JITTER_RAD))
+        dz = float(rng.uniform(-GAP_JITTER_M, GAP_JITTER_M))
+        q = model.jnt_qposadr[model.joint(hm.HINGE).id]
+        d.qpos[q] += dq
+        if params.drive == "constant":
+            d.act[0] += dq
+        d.qpos[2 if params.joint == "free" else 1] += dz
+        phase0 += dq
+    mujoco.mj_forward(model, d)
+    return d, phase0
+
+
+def run(params: HopperParams, *, duration_s: float, seed: int | None = 0,
+        sample_hz: float | None = None, model: mujoco.MjModel | None = None) -> Trajectory:
+    """Simulate ``params`` for ``duration_s`` and return the sampled :class:`Trajectory`.
+
+    Contact transitions (takeoff/touchdown) are detected at every step; everything else is
+    sampled every round(1 / (sample_hz dt)) steps. Raises SimulationDiverged on any MuJoCo
+    warning or non-finite state, naming the time and what to change.
+    """
+    duration_s = check_real("duration_s", duration_s, lo=0, lo_open=True, hi=3600)
+    rate = DEFAULT_SAMPLE_HZ if sample_hz is None else check_real(
+        "sample_hz", sample_hz, lo=0, lo_open=True, hi=1.0 / params.timestep_s)
+    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or seed < 0):
+        raise ValueError(f"seed={seed!r} must be a non-negative integer or None")
+    m = hm.build_model(params) if model is None else model
+    dt = m.opt.timestep
+    k = max(1, round(1.0 / (rate * dt)))
+    n_steps = math.ceil(round(duration_s / dt, 6))
+    n_samples = n_steps // k + 1
+    d, phase0 = initial_data(m, params, seed)
+    rec = Recorder(m, params, n_samples)
+    rec.record(0, d)
+    takeoffs: list[float] = []
+    touchdowns: list[float] = []
+    contact = d.ncon > 0
+    min_gap = math.inf
+    step = mujoco.mj_step
+    with aero.installed(m):
+        for i in range(1, n_samples):
+            for _ in range(k):
+                step(m, d)
+                now = d.ncon > 0
+                if now != contact:
+                    (touchdowns if now else takeoffs).append(d.time)
+                    contact = now
+            _check(d, params)
+            rec.record(i, d)
+            min_gap = min(min_gap, rec.cols["gap_m"][i])
+    cols = rec.cols
+    err = cols["rotor_phase_rad"] - params.omega_rad_s * cols["time_s"] - phase0
+    stats = {
+        "n_steps": (n_samples - 1) * k, "steps_per_sample": k,
+        "phase0_rad": phase0,
+        "max_phase_error_rad": float(np.max(np.abs(err))) if params.drive == "constant"
+        else math.nan,
+        "min_gap_m": float(min_gap) if n_samples > 1 else math.nan,
+        "warnings": _warnings(d),
+    }
+    return Trajectory(**cols, takeoff_s=np.array(takeoffs), touchdown_s=np.array(touchdowns),
+                      params=params, seed=seed, sample_hz=1.0 / (k * dt), stats=stats)
+
+
+def simulate(*, duration_s: float = 0.3, seed: int | None = 0, sample_hz: float | None = None,
+             **params: Any) -> Trajectory:
+    """Build and run the hopper: ``simulate(substrate="poppy", voltage_v=5.5)``.
+
+    Keywords are :class:`HopperParams` fields (substrate, voltage_v or frequency_hz, bed,
+    alpha_x, joint, drive, ...) plus ``duration_s``, ``seed`` (initial phase/height jitter;
+    None for none) and ``sample_hz``. Returns a :class:`Trajectory`.
+    """
+    fields, _ = split_kwargs(params)
+    return run(HopperParams(**fields), duration_s=duration_s, seed=seed, sample_hz=sample_hz)
+
+
+def build_model(**params: Any) -> mujoco.MjModel:
+    """The compiled MjModel of ``HopperParams(**params)`` (same keywords as simulate)."""
+    fields, _ = split_kwargs(params)
+    return hm.build_model(HopperParams(**fields))
+
+
+# --- the substrate x voltage table -----------------------------------------------------
+TABLE_COLUMNS = ("substrate", "voltage_v", "frequency_hz", "gamma", "alpha_z", "speed_cm_s",
+                 "speed_a_omega", "median_hop_height_a", "max_hop_height_a", "gait_period",
+                 "touchdown_interval", "contact_fraction")
+
+
+def substrate_table(substrates: Sequence[str] | None = None,
+                    voltages: Iterable[float] = (3.0, 4.0, 5.5), *, duration_s: float = 0.4,
+                    seed: int = 0, path: str | Path | None = None,
+                    **params: Any) -> list[dict[str, Any]]:
+    """Run every substrate x voltage (no further tuning) and return the metric rows.
+
+    ``path`` writes the rows as a Markdown table too (what docs/mujoco_model.md shows).
+    """
+    from reduced.paper import SUBSTRATES
+
+    names = list(SUBSTRATES) if substrates is None else list(substrates)
+    rows = []
+    for name in names:
+        for v in voltages:
+            traj = simulate(substrate=name, voltage_v=v, duration_s=duration_s, seed=seed,
+                            **params)
+            met = traj.metrics()
+            rows.append({"substrate": name, "voltage_v": v, **{
+                c: met[c] for c in TABLE_COLUMNS if c in met}})
+    if path is not None:
+        from hopper_mj.io import atomic_write_bytes
+
+        atomic_write_bytes(path, markdown_table(rows).encode())
+    return rows
+
+
+def markdown_table(rows: Sequence[dict[str, Any]]) -> str:
+    """Rows as a Markdown table in :data:`TABLE_COLUMNS` order."""
+    def fmt(v: Any) -> str:
+        if isinstance(v, float):
+            return f"{v:.3g}"
+        return str(v)
+
+    lines = ["| " + " | ".join(TABLE_COLUMNS) + " |",
+             "|" + "---|" * len(TABLE_COLUMNS)]
+    for r in rows:
+        lines.append("| " + " | ".join(fmt(r.get(c, "")) for c in TABLE_COLUMNS) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def tune_alpha_x(target_speed_a_omega: float = 0.57, *, lo: float = 0.0, hi: float = 2.0,
+                 iterations: int = 8, duration_s: float = 0.4, seed: int = 0,
+                 **params: Any) -> tuple[float, list[tuple[float, float]]]:
+    """Bisect alpha_x so the speed (A omega) meets the target (default poppy, 5.5 V).
+
+    Assumes the speed falls with alpha_x between ``lo`` and ``hi`` (checked at the ends).
+    Returns (alpha_x, [(alpha_x, speed), ...] of every run).
+    """
+    base = {"substrate": "poppy", "voltage_v": 5.5, **params}
+
+    def speed(ax: float) -> float:
+        t = simulate(alpha_x=ax, duration_s=duration_s, seed=seed, **base)
+        return float(t.metrics()["speed_a_omega"])
+
+    hist = [(lo, speed(lo)), (hi, speed(hi))]
+    if not (hist[0][1] >= target_speed_a_omega >= hist[1][1]):
+        raise ValueError(f"target speed {target_speed_a_omega} is not bracketed by alpha_x in "
+                         f"[{lo}, {hi}] (speeds {hist[0][1]:.3f}, {hist[1][1]:.3f})")
+    a, b = lo, hi
+    for _ in range(iterations):
+        mid = 0.5 * (a + b)
+        s = speed(mid)
+        hist.append((mid, s))
+        a, b = (mid, b) if s > target_speed_a_omega else (a, mid)
+    return 0.5 * (a + b), hist
+
+
+__all__ = ["simulate", "build_model", "run", "substrate_table", "tune_alpha_x",
+           "SIMULATE_KEYS"]

@@ -1,0 +1,157 @@
+"""The record of one MuJoCo run: sampled arrays in SI, the parameters, contact events.
+
+``Trajectory.metrics()`` maps the record to the reduced model's dimensionless variables
+(tau = omega t, lengths in A, velocities in A omega; Sec. 4) and calls the shared
+``reduced.metrics.trajectory_metrics``, so both models are judged by the same code.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from hopper_mj.params import HopperParams
+
+FORMAT = "hopper_mj.Trajectory"
+FORMAT_VERSION = 1
+
+TRANSIENT_TAU = 2.0 * np.pi * 10
+"""Metrics skip the first 10 motor periods (the landing and the rocking transient of the
+3D model take longer to settle than the 2D model's tau > 10 of Fig. traj3)."""
+
+# Arrays saved to .npz (name -> description with unit and shape); n = number of samples.
+ARRAYS = {
+    "time_s": "sample times, s, (n,)",
+    "pos_m": "platform origin (base box centre), world, m, (n, 3)",
+    "quat": "platform orientation, world, (w, x, y, z), (n, 4)",
+    "vel_m_s": "platform origin velocity, world, m/s, (n, 3)",
+    "ang_vel_rad_s": "platform angular velocity, world, rad/s, (n, 3)",
+    "gap_m": "base-centre height above the bed (negative: penetration), m, (n,)",
+    "led_pos_m": "LED site position, world, m, (n, 3)",
+    "rotor_phase_rad": "rotor hinge angle q (unwrapped; q = omega t + phi0 ideally), (n,)",
+    "rotor_rate_rad_s": "rotor hinge rate dq/dt, rad/s, (n,)",
+    "in_contact": "base touches the bed at the sample, (n,) bool",
+    "normal_force_n": "total normal contact force on the base, N, (n,)",
+    "qpos": "full MuJoCo qpos (replay with mj_kinematics), (n, nq)",
+    "qvel": "full MuJoCo qvel, (n, nv)",
+    "takeoff_s": "times of contact -> flight transitions (step resolution), s",
+    "touchdown_s": "times of flight -> contact transitions (step resolution), s",
+}
+
+
+@dataclass
+class Trajectory:
+    """One run of :func:`hopper_mj.simulate`: arrays named in :data:`ARRAYS`, plus metadata.
+
+    ``params`` are the :class:`HopperParams` used, ``seed`` the jitter seed, ``sample_hz``
+    the effective sampling rate (a whole number of timesteps per sample), ``stats`` run
+    facts (penetration, drive error, step counts).
+    """
+
+    time_s: np.ndarray
+    pos_m: np.ndarray
+    quat: np.ndarray
+    vel_m_s: np.ndarray
+    ang_vel_rad_s: np.ndarray
+    gap_m: np.ndarray
+    led_pos_m: np.ndarray
+    rotor_phase_rad: np.ndarray
+    rotor_rate_rad_s: np.ndarray
+    in_contact: np.ndarray
+    normal_force_n: np.ndarray
+    qpos: np.ndarray
+    qvel: np.ndarray
+    takeoff_s: np.ndarray
+    touchdown_s: np.ndarray
+    params: HopperParams
+    seed: int | None
+    sample_hz: float
+    stats: dict[str, Any] = field(default_factory=dict)
+
+    # --- dimensionless views (Sec. 4) -------------------------------------------------
+    @property
+    def tau(self) -> np.ndarray:
+        """tau = omega t."""
+        return self.params.omega_rad_s * self.time_s
+
+    def phase_error_rad(self) -> np.ndarray:
+        """Rotor phase minus the ideal omega t + phi0 (+ the start jitter)."""
+        return self.rotor_phase_rad - self.tau - self.stats.get("phase0_rad", self.params.phi0_rad)
+
+    def metrics(self, **options: Any) -> dict[str, float | int]:
+        """Gait metrics by ``reduced.metrics.trajectory_metrics`` plus SI speeds.
+
+        Inputs given to it: x = platform x / A, z = max(gap, 0) / A, vx = v_x / (A omega),
+        vz = v_z / (A omega), takeoffs/touchdowns in tau, ``in_contact``. Adds
+        ``speed_cm_s``, ``gamma``, ``alpha_z``, ``alpha_x``, ``frequency_hz`` and, for the
+        DC drive, the mean rotor rate relative to omega after the transient.
+        """
+        from reduced.metrics import trajectory_metrics
+
+        options.setdefault("transient_tau", TRANSIENT_TAU)
+        p = self.params
+        a, w = p.amplitude_m, p.omega_rad_s
+        out: dict[str, float | int] = dict(trajectory_metrics(
+            self.tau, self.pos_m[:, 0] / a, np.maximum(self.gap_m, 0.0) / a,
+            self.vel_m_s[:, 0] / (a * w), self.vel_m_s[:, 2] / (a * w),
+            takeoffs=w * self.takeoff_s, touchdowns=w * self.touchdown_s,
+            phi0=p.phi0_rad, in_contact=self.in_contact, **options,
+        ))
+        out["speed_cm_s"] = 100.0 * out["speed_a_omega"] * a * w
+        out["gamma"] = p.gamma
+        out["alpha_z"] = p.resolved_alpha_z
+        out["alpha_x"] = p.alpha_x
+        out["frequency_hz"] = p.resolved_frequency_hz
+        late = self.tau > options["transient_tau"]
+        if late.any():
+            out["rotor_rate_ratio"] = float(np.mean(self.rotor_rate_rad_s[late]) / w)
+            out["max_penetration_m"] = float(max(0.0, -np.min(self.gap_m[late])))
+        return out
+
+    # --- model and persistence --------------------------------------------------------
+    def model(self) -> mujoco.MjModel:
+        """Rebuild the MjModel this trajectory was run with (for replay / rendering)."""
+        from hopper_mj.model import build_model
+
+        return build_model(self.params)
+
+    def save(self, path: str | Path) -> Path:
+        """Write ``path`` (.npz) and its JSON sidecar (params, seed, rate, stats)."""
+        from hopper_mj.io import save_npz
+
+        arrays = {name: getattr(self, name) for name in ARRAYS}
+        meta = {"format": FORMAT, "format_version": FORMAT_VERSION,
+                "params": self.params.to_dict(), "seed": self.seed,
+                "sample_hz": self.sample_hz, "stats": self.stats,
+                "arrays": ARRAYS}
+        return save_npz(path, arrays, meta)
+
+    @classmethod
+    def load(cls, path: str | Path) -> Trajectory:
+        """Read a trajectory written by :meth:`save`."""
+        from hopper_mj.io import load_npz
+
+        arrays, meta = load_npz(path)
+        if meta.get("format") != FORMAT:
+            raise ValueError(f"{str(path)!r} is not a {FORMAT} file (its sidecar says "
+                             f"format={meta.get('format')!r})")
+        if meta.get("format_version") != FORMAT_VERSION:
+            raise ValueError(f"{str(path)!r} has format_version {meta.get('format_version')}; "
+                             f"this code reads {FORMAT_VERSION}")
+        missing = [k for k in ARRAYS if k not in arrays]
+        if missing:
+            raise ValueError(f"{str(path)!r} lacks arrays {missing}")
+        return cls(**{k: arrays[k] for k in ARRAYS},
+                   params=HopperParams.from_dict(meta["params"]), seed=meta["seed"],
+                   sample_hz=float(meta["sample_hz"]), stats=dict(meta.get("stats", {})))
+
+    def __len__(self) -> int:
+        return len(self.time_s)
+
+    def replace(self, **changes: Any) -> Trajectory:
+        return dataclasses.replace(self, **changes)
