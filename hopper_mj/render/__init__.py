@@ -21,7 +21,7 @@ __all__ = ["gl_backend", "video", "long_exposure", "exposure_image", "xz_path_fi
            "SceneRenderer"]
 
 _LAZY = {
-    "video": "hopper_mj.render.video",
+    "video": "hopper_mj.render.videos",
     "long_exposure": "hopper_mj.render.exposure",
     "exposure_image": "hopper_mj.render.exposure",
     "xz_path_figure": "hopper_mj.render.figures",

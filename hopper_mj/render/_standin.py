@@ -18,6 +18,7 @@ BASE_HALF_M = (0.02, 0.02, 0.0025)  # 4 x 4 x 0.5 cm foam platform
 MOTOR_RADIUS_M = 0.005
 MOTOR_HALF_LENGTH_M = 0.0015
 LED_OFFSET_M = (0.012, -0.0205, 0.001)  # LED on the platform's -y face, from its centre
+LED_LAMP_RADIUS_M = 0.0006
 
 
 def standin_model() -> mujoco.MjModel:
@@ -41,7 +42,8 @@ def standin_model() -> mujoco.MjModel:
     rotor.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=(0.001, 0, 0), pos=(0.002, 0, 0),
                    rgba=(0.3, 0.3, 0.3, 1), mass=0.1e-3)
     plat.add_site(name="led", pos=LED_OFFSET_M, size=(0.0005, 0, 0))
-    plat.add_geom(name="led_lamp", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=(0.0006, 0, 0),
+    plat.add_geom(name="led_lamp", type=mujoco.mjtGeom.mjGEOM_SPHERE,
+                  size=(LED_LAMP_RADIUS_M, 0, 0),
                   pos=LED_OFFSET_M, contype=0, conaffinity=0, mass=1e-6)
     return spec.compile()
 

@@ -142,12 +142,17 @@ def make_context(width: int, height: int) -> Any:
     Returns the ``GLContext`` object of ``mujoco.<backend>`` (call ``.free()`` when done).
     """
     name = gl_backend()
-    explicit = _chosen_by == "MUJOCO_GL"
     try:
         module = importlib.import_module(f"mujoco.{name}")
         ctx = module.GLContext(width, height)
         ctx.make_current()
     except Exception as exc:  # ImportError, OSError, RuntimeError, GLError, AttributeError
-        raise _unavailable({name: f"{type(exc).__name__}: {exc}"}, explicit=explicit) from exc
+        raise unavailable(name, exc) from exc
     return ctx
+
+
+def unavailable(name: str, exc: BaseException) -> RenderBackendUnavailable:
+    """The error for back-end ``name`` failing in this process with ``exc``."""
+    return _unavailable({name: f"{type(exc).__name__}: {exc}"},
+                        explicit=_chosen_by == "MUJOCO_GL")
 

@@ -239,9 +239,9 @@ class SceneRenderer:
         try:
             self._con = mujoco.MjrContext(self.model, mujoco.mjtFontScale.mjFONTSCALE_100.value)
             mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN.value, self._con)
-        except Exception:
+        except Exception as exc:  # mujoco.FatalError when the context is not really current
             self.close()
-            raise
+            raise backend.unavailable(backend.gl_backend(), exc) from exc
         extra = 0 if self._ruler is None else self._ruler.ngeom
         self._scene = mujoco.MjvScene(self.model, maxgeom=self.model.ngeom + extra + 200)
         self._opt = mujoco.MjvOption()
@@ -313,7 +313,8 @@ class SceneRenderer:
 
     def projection(self) -> Projection:
         """The camera of the last rendered frame (call after :meth:`render`)."""
-        cam = self._scene.camera[0]
+        # camera[0] and [1] are the stereo eyes (offset by +-ipd/2); mono renders use their mean
+        cam = mujoco.mjv_averageCamera(self._scene.camera[0], self._scene.camera[1])
         half_w = cam.frustum_width or 0.5 * self.width / self.height * (
             cam.frustum_top - cam.frustum_bottom)
         return Projection(
