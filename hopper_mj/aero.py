@@ -126,36 +126,41 @@ class AeroLaw:
             h=data[10], patch_pos_m=patches[:, :3].copy(), patch_weight=patches[:, 3].copy(),
         )
 
+    def __post_init__(self) -> None:
+        # Per-model constants of the hot path (the law itself is :meth:`patch_forces`).
+        object.__setattr__(self, "_k", self.mass_kg * self.omega_rad_s * self.patch_weight)
+        object.__setattr__(self, "_pt", np.ascontiguousarray(self.patch_pos_m.T))  # (3, n)
+        object.__setattr__(self, "_alpha", -np.array([[self.alpha_x], [self.alpha_x],
+                                                       [self.alpha_z]]))
+
     def patch_forces(self, xpos: np.ndarray, xmat: np.ndarray, lin_vel: np.ndarray,
                      ang_vel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """World points (n, 3) and forces (n, 3) on the patches, for a body pose and twist.
+        """Lever arms (3, n) and forces (3, n) on the patches, world coordinates.
 
         ``xpos`` (3,) and ``xmat`` (3, 3) are the platform frame in world coordinates;
         ``lin_vel`` (3,) the velocity of the frame origin and ``ang_vel`` (3,) the angular
-        velocity, both in world coordinates.
+        velocity, both world. Patch k at lever r_k = R p_k moves at v + w x r_k and feels
+        F_k = -w_k M omega c(gap_k / A) (alpha_x v_x, alpha_x v_y, alpha_z v_z), Eqs.
+        (az), (ax) with the cutoff of ``reduced.suction_cutoff``.
         """
-        r = self.patch_pos_m @ xmat.T  # (n, 3) lever arms in world coordinates
-        points = xpos + r
-        vel = lin_vel + np.cross(ang_vel, r)
-        gap_a = height_above_bed_m(self.bed, points) / self.amplitude_m
-        c = suction_cutoff(gap_a, law=self.cutoff, h=self.h)
-        k = (self.mass_kg * self.omega_rad_s) * self.patch_weight * c  # (n,) N s/m per alpha
-        force = np.empty_like(vel)
-        force[:, 0] = -self.alpha_x * k * vel[:, 0]
-        force[:, 1] = -self.alpha_x * k * vel[:, 1]
-        force[:, 2] = -self.alpha_z * k * vel[:, 2]
-        return points, force
+        r = xmat @ self._pt  # (3, n) lever arms
+        wx, wy, wz = ang_vel
+        skew = np.array([[0.0, -wz, wy], [wz, 0.0, -wx], [-wy, wx, 0.0]])
+        vel = skew @ r
+        vel += lin_vel[:, None]
+        gap_a = height_above_bed_m(self.bed, (r + xpos[:, None]).T) / self.amplitude_m
+        kc = self._k * suction_cutoff(gap_a, law=self.cutoff, h=self.h)
+        return r, self._alpha * (kc * vel)
 
     def wrench(self, model: mujoco.MjModel, data: mujoco.MjData) -> tuple[np.ndarray, np.ndarray]:
         """Total force and torque about the platform origin (world coordinates) now."""
         b = self.body_id
         vel6 = np.empty(6)
-        mujoco.mj_objectVelocity(model, data, mujoco.mjtObj.mjOBJ_BODY, b, vel6, 0)
-        xpos = data.xpos[b]
-        points, force = self.patch_forces(xpos, data.xmat[b].reshape(3, 3), vel6[3:], vel6[:3])
-        total = force.sum(axis=0)
-        torque = np.cross(points - xpos, force).sum(axis=0)
-        return total, torque
+        mujoco.mj_objectVelocity(model, data, mujoco.mjtObj.mjOBJ_XBODY, b, vel6, 0)
+        r, f = self.patch_forces(data.xpos[b], data.xmat[b].reshape(3, 3), vel6[3:], vel6[:3])
+        rf = r @ f.T  # sum_k r_i F_j
+        torque = np.array([rf[1, 2] - rf[2, 1], rf[2, 0] - rf[0, 2], rf[0, 1] - rf[1, 0]])
+        return f.sum(axis=1), torque
 
 
 _registry: dict[int, tuple[mujoco.MjModel, AeroLaw | None]] = {}

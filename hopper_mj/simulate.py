@@ -89,7 +89,7 @@ class Recorder:
         c["time_s"][i] = d.time
         c["pos_m"][i] = d.xpos[b]
         c["quat"][i] = d.xquat[b]
-        mujoco.mj_objectVelocity(self.m, d, mujoco.mjtObj.mjOBJ_BODY, b, self._vel6, 0)
+        mujoco.mj_objectVelocity(self.m, d, mujoco.mjtObj.mjOBJ_XBODY, b, self._vel6, 0)
         c["ang_vel_rad_s"][i] = self._vel6[:3]
         c["vel_m_s"][i] = self._vel6[3:]
         c["gap_m"][i] = self.base_gap_m(d)
