@@ -5,6 +5,7 @@ This package never imports hopper_mj.
 """
 
 from reduced import metrics
+from reduced.fit import fit_alpha_x
 from reduced.integrate import Trajectory, impact_friction, mean_speed, simulate
 from reduced.metrics import mean_speed_fit, trajectory_metrics
 from reduced.params import CUTOFF_LAWS, ReducedParams, suction_cutoff
@@ -18,6 +19,7 @@ __all__ = [
     "Trajectory",
     "acceleration_parameter",
     "alpha_z_from_slope",
+    "fit_alpha_x",
     "grid_points",
     "impact_friction",
     "mean_speed",

@@ -18,10 +18,10 @@ CUTOFF_LAWS: tuple[str, ...] = ("exp", "cubic")
 """Height cutoff of the aerodynamic terms: "exp" is exp(-z/h_m) (Eqs. az, ax), "cubic" is
 1 / (1 + (z/h)^3) (Eq. z3, the plane-Poiseuille transition, with h_m playing h_PP)."""
 
-ALPHA_X_FIT = 0.35
-"""alpha_x fitted so that the paper scheme (d tau = 0.01) gives the paper's 0.57 A omega at
-Gamma = 50, alpha_z = 2, h_m = 0.4, mu_s = 0.7 (Sec. 4.1); see :func:`reduced.fit_alpha_x`
-and docs/reduced_model.md. Provisional until the fit is run."""
+ALPHA_X_FIT = 0.313
+"""alpha_x fitted so that the paper scheme (d tau = 0.01, semi-implicit, 25 periods, z0 0.5)
+gives the paper's 0.57 A omega at Gamma = 50, alpha_z = 2, h_m = 0.4, mu_s = 0.7
+(Sec. 4.1): ``reduced.fit_alpha_x()`` returns 0.31293; see docs/reduced_model.md."""
 
 Z0_DEFAULT = 0.5
 """Initial height (A) of the default run: the mechanism starts in free fall above the bed,
