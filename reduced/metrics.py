@@ -132,7 +132,7 @@ def contact_from_events(tau: np.ndarray, z: np.ndarray, takeoffs: np.ndarray,
     n_td = np.searchsorted(td, tau, side="right")
     last_to = np.where(n_to > 0, to[np.maximum(n_to - 1, 0)] if to.size else 0.0, -np.inf)
     last_td = np.where(n_td > 0, td[np.maximum(n_td - 1, 0)] if td.size else 0.0, -np.inf)
-    if to.size and (not td.size or to[0] <= td[0]):
+    if to.size and (not td.size or to[0] < td[0]):
         initial = True
     elif not to.size and not td.size:
         initial = bool(np.asarray(z)[0] <= 0.0)
@@ -209,7 +209,9 @@ def liftoff_phase(takeoffs: np.ndarray, phi0: float | np.ndarray = 0.0) -> np.nd
 
 
 def _pad_row(a: np.ndarray) -> np.ndarray:
-    return np.asarray(a, dtype=float).reshape(1, -1)
+    """One NaN-padded row (at least one column) from a 1D array."""
+    a = np.asarray(a, dtype=float).ravel()
+    return (a if a.size else np.full(1, np.nan)).reshape(1, -1)
 
 
 def trajectory_metrics(
