@@ -248,3 +248,46 @@ def test_video_argument_errors(kwargs, match, tmp_path):
     args = {"path": "v.mp4", **kwargs}
     with pytest.raises(ValueError, match=match):
         videos.video(tr, tmp_path / args.pop("path"), **args)
+
+
+REAL_CHILD = """
+import json, sys
+from pathlib import Path
+import numpy as np
+import hopper_mj
+from hopper_mj import render
+from hopper_mj.render import exposure
+
+out = Path(sys.argv[1])
+tr = hopper_mj.simulate(substrate="cornmeal", voltage_v=4.0, duration_s=0.08, seed=0,
+                        sample_hz=4000.0)
+img, info = exposure.exposure_image(tr, exposure_s=0.08, width=320, height=96,
+                                    field_width_m=0.012, ruler=False)
+px = info["led_pixels"]
+ok = (px[:, 0] >= 0) & (px[:, 0] < 320) & (px[:, 1] >= 0) & (px[:, 1] < 96)
+lum = img.max(axis=2).astype(float)
+on = float(np.median(lum[px[ok, 1].astype(int), px[ok, 0].astype(int)]))
+mask = np.zeros(lum.shape, bool)
+mask[px[ok, 1].astype(int), px[ok, 0].astype(int)] = True
+from scipy.ndimage import binary_dilation
+far = ~binary_dilation(mask, iterations=6)
+v = render.video(tr, out / "real.mp4", fps=25, slowmo=40, width=128, height=80,
+                 duration_s=0.05, overlay=True)
+import imageio_ffmpeg
+gen = imageio_ffmpeg.read_frames(str(v))
+meta = next(gen)
+n = sum(1 for _ in gen)
+print(json.dumps({"on": on, "far_p99": float(np.percentile(lum[far], 99)),
+                  "inside": int(ok.sum()), "frames": n, "size": list(meta["size"])}))
+"""
+
+
+def test_real_simulation_renders(tmp_path):
+    import hopper_mj
+
+    if not hasattr(hopper_mj, "simulate"):
+        pytest.skip("hopper_mj.simulate is not there yet")
+    res = run_child(REAL_CHILD, {}, tmp_path)  # back-end chosen automatically
+    assert res["inside"] > 50
+    assert res["on"] > 150 and res["far_p99"] < 25, res
+    assert res["frames"] == int(np.floor(0.05 * 1000 + 1e-9)) + 1 and res["size"] == [128, 80]

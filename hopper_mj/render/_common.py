@@ -11,13 +11,16 @@ import numpy as np
 
 from hopper_mj.render import scene
 
-REQUIRED = ("time_s", "qpos", "led_pos_m", "platform_pos_m", "gap_m", "params", "model")
+REQUIRED = ("time_s", "qpos", "led_pos_m", "gap_m", "params", "model")
+PLATFORM_POS_NAMES = ("platform_pos_m", "pos_m")  # the contract's name, hopper_mj.Trajectory's
 TRACK_SMOOTHING_S = 0.02  # the side camera follows x averaged over 20 ms (>= 3 motor periods)
 FIELD_MARGIN_M = 0.002  # space kept below the bed and above the ruler in a frame
 
 
 def check_trajectory(trajectory: Any) -> None:
     missing = [name for name in REQUIRED if not hasattr(trajectory, name)]
+    if not any(hasattr(trajectory, name) for name in PLATFORM_POS_NAMES):
+        missing.append(" or ".join(PLATFORM_POS_NAMES))
     if missing:
         raise TypeError(
             f"trajectory={type(trajectory).__name__} lacks {', '.join(missing)}; pass the "
@@ -28,6 +31,14 @@ def check_trajectory(trajectory: Any) -> None:
         raise ValueError(
             f"trajectory.time_s must be increasing with >= 2 samples (got shape {t.shape})"
         )
+
+
+def platform_pos(trajectory: Any) -> np.ndarray:
+    """(n, 3) platform centre positions (m)."""
+    for name in PLATFORM_POS_NAMES:
+        if hasattr(trajectory, name):
+            return np.asarray(getattr(trajectory, name))
+    raise TypeError(f"trajectory lacks {' or '.join(PLATFORM_POS_NAMES)}")
 
 
 def sample_hz(trajectory: Any) -> float:
@@ -121,7 +132,7 @@ def framing(trajectory: Any, field_width_m: float, width: int, height: int, *,
                 break
     rul = None
     if ruler:
-        x = np.asarray(trajectory.platform_pos_m)[:, 0]
+        x = platform_pos(trajectory)[:, 0]
         pad = field_width_m / 2 + 0.01
         rul = (float(x.min() - pad), float(x.max() + pad), y, ruler_bottom_z_m)
     return Framing(y_m=y, z_m=z, field_width_m=field_width_m, ruler=rul)

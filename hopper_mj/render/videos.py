@@ -91,7 +91,7 @@ def video(
                         duration_s=duration_s)
     idx = _common.nearest_samples(trajectory, times)
     hz = _common.sample_hz(trajectory)
-    x_plat = np.asarray(trajectory.platform_pos_m)[:, 0]
+    x_plat = _common.platform_pos(trajectory)[:, 0]
     x_smooth = _common.moving_average(x_plat, _common.TRACK_SMOOTHING_S, hz)
     speed_cm_s = np.gradient(x_smooth, np.asarray(trajectory.time_s)) * 100
     x_track = x_smooth if camera == "side" else np.full_like(x_smooth, x_plat[idx].mean())
