@@ -85,6 +85,12 @@ class Recorder:
         return total
 
     def record(self, i: int, d: mujoco.MjData) -> None:
+        """Store sample i. Poses and velocities are recomputed for the current qpos/qvel
+        (after mj_step MuJoCo's xpos etc. still describe the start of the step); contact
+        state and force are those of the last step's collision (t - dt)."""
+        mujoco.mj_kinematics(self.m, d)
+        mujoco.mj_comPos(self.m, d)
+        mujoco.mj_comVel(self.m, d)
         c, b = self.cols, self.body
         c["time_s"][i] = d.time
         c["pos_m"][i] = d.xpos[b]
@@ -173,8 +179,8 @@ def run(params: HopperParams, *, duration_s: float, seed: int | None = 0,
             for _ in range(k):
                 step(m, d)
                 now = d.ncon > 0
-                if now != contact:
-                    (touchdowns if now else takeoffs).append(d.time)
+                if now != contact:  # ncon describes the state at the start of the step
+                    (touchdowns if now else takeoffs).append(d.time - dt)
                     contact = now
             _check(d, params)
             rec.record(i, d)

@@ -1,0 +1,219 @@
+"""Runs of the MuJoCo hopper: free-space recoil, momentum, drive, friction, determinism."""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+import hopper_mj
+from hopper_mj import model as hm
+from hopper_mj.errors import SimulationDiverged
+from hopper_mj.params import HopperParams
+from hopper_mj.simulate import _check, run
+from hopper_mj.trajectory import Trajectory
+
+PERIODS = 12
+
+
+def _free_space(joint: str, timestep_s: float = 2e-5) -> Trajectory:
+    p = HopperParams(joint=joint, gravity_m_s2=0.0, aero=False, timestep_s=timestep_s,
+                     solref_timeconst_s=max(1e-4, 5 * timestep_s))
+    m = hm.build_model(p, scene=False)
+    duration = PERIODS / p.resolved_frequency_hz
+    return run(p, duration_s=duration, seed=None, sample_hz=1.0 / timestep_s, model=m)
+
+
+def _system_com(traj: Trajectory) -> np.ndarray:
+    m = hm.build_model(traj.params, scene=False)
+    d = mujoco.MjData(m)
+    out = np.empty((len(traj), 3))
+    for i, q in enumerate(traj.qpos):
+        d.qpos[:] = q
+        mujoco.mj_kinematics(m, d)
+        mujoco.mj_comPos(m, d)
+        out[i] = d.subtree_com[0]
+    return out
+
+
+def test_free_space_planar_platform_moves_on_a_circle_of_radius_a():
+    t = _free_space("planar")
+    a = t.params.amplitude_m
+    n_per = round(len(t) / PERIODS)
+    xz = t.pos_m[: PERIODS * n_per][:, [0, 2]]
+    r = np.linalg.norm(xz - xz.mean(axis=0), axis=1)
+    assert r.min() > 0.997 * a and r.max() < 1.003 * a
+    # q = omega t + phi0 puts the platform at -A (sin q, cos q) about the centre (Eq. 1)
+    q = t.rotor_phase_rad[: PERIODS * n_per]
+    rel = xz - xz.mean(axis=0)
+    assert rel[:, 0] == pytest.approx(-a * np.sin(q), abs=0.01 * a)
+    assert rel[:, 1] == pytest.approx(-a * np.cos(q), abs=0.01 * a)
+    # the rotor holds its phase
+    assert np.max(np.abs(t.phase_error_rad())) < 1e-8
+
+
+def test_free_space_momentum_and_recoil_free_joint():
+    t = _free_space("free")
+    p = t.params
+    a, aw = p.amplitude_m, p.amplitude_m * p.omega_rad_s
+    com = _system_com(t)
+    # total momentum: the centre of mass drifts only by the O(omega dt) error of the
+    # first-order integrator (docs/mujoco_model.md), far below the recoil speed
+    drift_speed = np.linalg.norm(com[-1] - com[0]) / t.time_s[-1]
+    assert drift_speed < 0.01 * aw
+    # the platform without the rotor circles at radius A about its mean, relative to the
+    # (drifting) centre of mass; its rocking about the offset hinge adds ~1 %
+    m = hm.build_model(p, scene=False)
+    me, mtot = p.rotor_mass_kg, p.mass_kg
+    d = mujoco.MjData(m)
+    rel = []
+    for q in t.qpos:
+        d.qpos[:] = q
+        mujoco.mj_kinematics(m, d)
+        mujoco.mj_comPos(m, d)
+        rest = (d.subtree_com[0] * mtot - d.xipos[m.body("rotor").id] * me) / (mtot - me)
+        rel.append(rest - d.subtree_com[0])
+    n_per = round(len(t) / PERIODS)
+    rel = np.array(rel)[: PERIODS * n_per][:, [0, 2]]
+    r = np.linalg.norm(rel - rel.mean(axis=0), axis=1)
+    assert r.min() > 0.97 * a and r.max() < 1.03 * a
+    assert np.max(np.abs(t.phase_error_rad())) < 1e-4
+    assert np.abs(t.rotor_rate_rad_s / p.omega_rad_s - 1).max() < 1e-3
+
+
+def test_determinism_and_seed():
+    kw = dict(substrate="poppy", voltage_v=5.5, duration_s=0.02)
+    a = hopper_mj.simulate(seed=3, **kw)
+    b = hopper_mj.simulate(seed=3, **kw)
+    c = hopper_mj.simulate(seed=4, **kw)
+    assert np.array_equal(a.qpos, b.qpos) and np.array_equal(a.qvel, b.qvel)
+    assert np.array_equal(a.takeoff_s, b.takeoff_s)
+    assert not np.array_equal(a.qpos, c.qpos)
+
+
+@pytest.mark.parametrize("kw", [dict(joint="free", drive="constant"),
+                                dict(joint="planar", drive="dc"),
+                                dict(joint="free", drive="dc", substrate="millet", voltage_v=3.0),
+                                dict(joint="planar", substrate="glass", cutoff="cubic")])
+def test_every_scene_steps_without_warnings(kw):
+    t = hopper_mj.simulate(duration_s=0.03, **kw)
+    assert t.stats["warnings"] == {}
+    assert np.isfinite(t.qpos).all()
+    assert t.in_contact.any()  # it landed
+
+
+def test_trajectory_fields_metrics_and_round_trip(tmp_path):
+    t = hopper_mj.simulate(duration_s=0.06, joint="planar", sample_hz=5000)
+    n = len(t)
+    assert t.qpos.shape == (n, 3) and t.led_pos_m.shape == (n, 3)
+    assert t.sample_hz == pytest.approx(5000)
+    # samples per motor period >= 17 at 285 Hz for 5 kHz; default is 10 kHz
+    met = t.metrics(transient_tau=5.0)
+    for key in ("speed_cm_s", "speed_a_omega", "median_hop_height_a", "max_hop_height_a",
+                "gait_period", "touchdown_interval", "contact_fraction"):
+        assert key in met
+    assert met["speed_cm_s"] == pytest.approx(
+        100 * met["speed_a_omega"] * t.params.amplitude_m * t.params.omega_rad_s)
+    path = t.save(tmp_path / "run.npz")
+    back = Trajectory.load(path)
+    assert back.params == t.params
+    assert np.array_equal(back.qpos, t.qpos) and np.array_equal(back.touchdown_s, t.touchdown_s)
+    assert back.model().nq == t.model().nq
+    # replaying qpos reproduces the recorded LED position
+    m = back.model()
+    d = mujoco.MjData(m)
+    d.qpos[:] = back.qpos[-1]
+    mujoco.mj_kinematics(m, d)
+    assert d.site_xpos[m.site("led").id] == pytest.approx(back.led_pos_m[-1], abs=1e-15)
+
+
+def test_takeoffs_and_touchdowns_alternate():
+    t = hopper_mj.simulate(duration_s=0.05, joint="planar")
+    to, td = t.takeoff_s, t.touchdown_s
+    assert len(td) >= 2
+    events = sorted([(x, "up") for x in to] + [(x, "down") for x in td])
+    kinds = [k for _, k in events]
+    assert all(a != b for a, b in zip(kinds, kinds[1:], strict=False))
+    assert kinds[0] == "down"  # it starts in the air
+
+
+def test_divergence_is_reported_with_time_and_advice():
+    p = HopperParams()
+    m = hm.build_model(p)
+    d = mujoco.MjData(m)
+    d.time = 0.0123
+    d.qvel[0] = np.nan
+    with pytest.raises(SimulationDiverged, match="timestep_s") as err:
+        _check(d, p)
+    assert err.value.time_s == pytest.approx(0.0123)
+
+
+def test_unknown_keyword_is_refused():
+    with pytest.raises(ValueError, match="voltage"):
+        hopper_mj.simulate(volts=5.5)
+
+
+def _platform_on_bed(force_x_n: float, *, down_n: float, motor: bool, duration_s=0.02):
+    """Planar platform resting on the bed, pushed by force_x_n (and down by down_n)."""
+    p = HopperParams(joint="planar", initial_gap_m=0.0, aero=False)
+    m = hm.build_model(p)
+    d = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d, 0)
+    b = m.body("platform").id
+    if not motor:  # the servo holds the rotor still (phase reference frozen)
+        d.qvel[:] = 0.0
+        d.ctrl[:] = 0.0
+        d.act[0] = d.qpos[2]
+    else:
+        d.qvel[:2] = 0.0
+    # settle
+    d.xfrc_applied[b, 2] = -down_n
+    mujoco.mj_step(m, d, nstep=200)
+    d.qvel[:2] = 0.0
+    d.xfrc_applied[b, 0] = force_x_n
+    f6 = np.empty(6)
+    ratios, slide, vel, x0, t0 = [], [], [], d.qpos[0], d.time
+    for _ in range(round(duration_s / p.timestep_s)):
+        mujoco.mj_step(m, d)
+        n = t = 0.0
+        for i in range(d.ncon):
+            mujoco.mj_contactForce(m, d, i, f6)
+            n += f6[0]
+            t += math.hypot(f6[1], f6[2])
+        vel.append(d.qvel[0])
+        if n > 0:
+            ratios.append(t / n)
+            slide.append(abs(d.qvel[0]) > 1e-3)
+    return p, d.qpos[0] - x0, np.array(vel), d.time - t0, np.array(ratios), np.array(slide)
+
+
+def test_coulomb_friction_static_below_and_sliding_above():
+    p = HopperParams()
+    w = p.mass_kg * p.gravity_m_s2
+    _, dx, _, _, ratios, _ = _platform_on_bed(0.8 * p.mu * w, down_n=0.0, motor=False)
+    assert abs(dx) < 1e-6  # sticks (creep of the soft contact only)
+    assert ratios.max() <= p.mu * (1 + 1e-6)
+    f = 1.2 * p.mu * w
+    _, dx, vx, dur, ratios, _ = _platform_on_bed(f, down_n=0.0, motor=False)
+    expected_a = (f - p.mu * w) / p.mass_kg
+    # the soft contact chatters at the nm scale while sliding (contact on/off from step to
+    # step), but the impulse balance over time is Coulomb's: mean acceleration (F - mu W)/M
+    q = len(vx) // 4
+    accel = (vx[-1] - vx[q]) / (p.timestep_s * (len(vx) - 1 - q))
+    mu_eff = (f - p.mass_kg * accel) / w
+    assert mu_eff == pytest.approx(p.mu, rel=0.01)  # measured 0.696 (docs/mujoco_model.md)
+    assert accel > 0.9 * expected_a
+    assert ratios[-100:] == pytest.approx(p.mu, rel=1e-3)
+
+
+def test_coulomb_friction_under_the_motor_load():
+    """MuJoCo issue #2638 check: the motor's 285 Hz load on the contact (held down so it
+    never lifts off); while sliding |F_t| = mu N, and never above the cone."""
+    p = HopperParams()
+    load = p.mass_kg * p.amplitude_m * p.omega_rad_s**2  # peak recoil force, ~1.35 N
+    _, dx, _, _, ratios, slide = _platform_on_bed(0.0, down_n=1.5 * load, motor=True)
+    assert ratios.max() <= p.mu * (1 + 1e-6)
+    assert slide.any() and (~slide).any()  # stick-slip under the horizontal recoil
+    assert np.median(ratios[slide]) == pytest.approx(p.mu, rel=0.01)
