@@ -27,6 +27,7 @@ from reduced.validate import check_real
 DEFAULT_SAMPLE_HZ = 10_000.0  # >= 35 samples per motor period at 285 Hz; 10x a 1000 fps video
 PHASE_JITTER_RAD = 1e-3  # half-width of the seeded initial rotor-phase jitter
 GAP_JITTER_M = 1e-6  # half-width of the seeded initial height jitter
+MIN_FLIGHT_PERIODS = 0.05  # flights shorter than this (soft-contact chatter) are not flights
 RUN_KEYS = ("duration_s", "seed", "sample_hz")
 SIMULATE_KEYS = FIELDS + RUN_KEYS  # every keyword simulate() accepts (the CLI checks these)
 
@@ -128,6 +129,25 @@ def _check(d: mujoco.MjData, p: HopperParams) -> None:
         )
 
 
+def debounce(takeoffs: Sequence[float], touchdowns: Sequence[float], min_flight_s: float
+             ) -> tuple[np.ndarray, np.ndarray]:
+    """Drop flights shorter than ``min_flight_s`` (a takeoff and the touchdown after it).
+
+    The soft contact of a sliding base chatters on and off from step to step at the
+    nanometre scale (docs/mujoco_model.md); those are not hops. Events alternate.
+    """
+    td = np.asarray(touchdowns, dtype=float)
+    drop_td = np.zeros(len(td), dtype=bool)
+    keep_to = []
+    for t_up in takeoffs:
+        j = int(np.searchsorted(td, t_up, side="right"))
+        if j < len(td) and td[j] - t_up < min_flight_s:
+            drop_td[j] = True
+        else:
+            keep_to.append(t_up)
+    return np.array(keep_to, dtype=float), td[~drop_td]
+
+
 def initial_data(model: mujoco.MjModel, params: HopperParams, seed: int | None
                  ) -> tuple[mujoco.MjData, float]:
     """MjData at the start keyframe plus the seeded jitter; returns (data, rotor phase0)."""
@@ -195,7 +215,10 @@ def run(params: HopperParams, *, duration_s: float, seed: int | None = 0,
         "min_gap_m": float(min_gap) if n_samples > 1 else math.nan,
         "warnings": _warnings(d),
     }
-    return Trajectory(**cols, takeoff_s=np.array(takeoffs), touchdown_s=np.array(touchdowns),
+    min_flight = MIN_FLIGHT_PERIODS / params.resolved_frequency_hz
+    takeoff_s, touchdown_s = debounce(takeoffs, touchdowns, min_flight)
+    stats["raw_contact_transitions"] = len(takeoffs) + len(touchdowns)
+    return Trajectory(**cols, takeoff_s=takeoff_s, touchdown_s=touchdown_s,
                       params=params, seed=seed, sample_hz=1.0 / (k * dt), stats=stats)
 
 

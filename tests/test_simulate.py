@@ -217,3 +217,10 @@ def test_coulomb_friction_under_the_motor_load():
     assert ratios.max() <= p.mu * (1 + 1e-6)
     assert slide.any() and (~slide).any()  # stick-slip under the horizontal recoil
     assert np.median(ratios[slide]) == pytest.approx(p.mu, rel=0.01)
+
+
+def test_debounce_drops_only_short_flights():
+    from hopper_mj.simulate import debounce
+
+    to, td = debounce([1.0, 2.0, 2.5], [0.5, 1.001, 2.3, 3.0], 0.01)
+    assert to.tolist() == [2.0, 2.5] and td.tolist() == [0.5, 2.3, 3.0]
