@@ -104,6 +104,145 @@ def cmd_figures(args: argparse.Namespace) -> int:
     return 0
 
 
+
+def _simulate_kwargs(args: argparse.Namespace) -> dict[str, Any]:
+    """simulate() keywords from --config, then the named flags, then --set (last wins)."""
+    from hopper_mj import config
+    from hopper_mj.simulate import SIMULATE_KEYS
+
+    values: dict[str, Any] = {}
+    if getattr(args, "config", None):
+        values.update(config.load(args.config, allowed=SIMULATE_KEYS))
+    for key in ("substrate", "voltage_v", "frequency_hz", "bed", "duration_s", "seed",
+                "sample_hz", "joint"):
+        value = getattr(args, key, None)
+        if value is not None:
+            values[key] = value
+    values.update(config.parse_assignments(getattr(args, "set", None) or [],
+                                           allowed=SIMULATE_KEYS))
+    return values
+
+
+def _write_config(path: Path, values: dict[str, Any], params: Any) -> Path:
+    """The effective configuration beside an output: what was asked and what it resolved to."""
+    import dataclasses
+
+    from hopper_mj import config
+    from hopper_mj.io import atomic_write_bytes, to_jsonable
+
+    resolved = {k: v for k, v in to_jsonable(dataclasses.asdict(params)).items()
+                if v is not None}
+    text = ("# effective configuration (rerun: hopper-mj run --config THIS_FILE)\n"
+            + config.to_toml({**resolved, **values}))
+    return atomic_write_bytes(path, text.encode())
+
+
+def run_and_save(values: dict[str, Any], out: Path, name: str) -> tuple[Any, dict[str, Any]]:
+    """Simulate, then write NAME.npz (+ .json sidecar), NAME.toml and NAME_metrics.json."""
+    import hopper_mj
+    from hopper_mj.io import write_json
+
+    import inspect
+
+    defaults = {k: v.default for k, v in inspect.signature(hopper_mj.simulate).parameters.items()
+                if v.default is not inspect.Parameter.empty and v.default is not None}
+    values = {**defaults, **values}
+    traj = hopper_mj.simulate(**values)
+    metrics = traj.metrics()
+    traj.save(out / f"{name}.npz")
+    _write_config(out / f"{name}.toml", values, traj.params)
+    write_json(out / f"{name}_metrics.json", {"config": values, "metrics": metrics})
+    return traj, metrics
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    out = _out_dir(args.out)
+    values = _simulate_kwargs(args)
+    traj, metrics = run_and_save(values, out, args.name)
+    _print_metrics(f"MuJoCo hopper ({traj.params.substrate}, "
+                   f"{traj.params.resolved_frequency_hz:g} Hz):", metrics)
+    print(f"wrote {out / (args.name + '.npz')} (+ .json, .toml, _metrics.json)")
+    return 0
+
+
+def _load_trajectory(path: str):
+    from hopper_mj import Trajectory
+
+    if not Path(path).is_file():
+        raise CliError(f"trajectory {path!r} does not exist (write one with hopper-mj run)")
+    return Trajectory.load(path)
+
+
+def cmd_render(args: argparse.Namespace) -> int:
+    from hopper_mj import render
+
+    traj = _load_trajectory(args.trajectory)
+    _out_dir(Path(args.out).parent)
+    if args.kind == "video":
+        render.video(traj, args.out, fps=args.fps, slowmo=args.slowmo, width=args.width,
+                     height=args.height, overlay=not args.no_overlay)
+    else:
+        render.long_exposure(traj, args.out, exposure_s=args.exposure_s, width=args.width,
+                             height=args.height)
+    print(f"wrote {args.out} ({render.gl_backend()})")
+    return 0
+
+
+def _parse_axis(text: str) -> tuple[str, list[Any]]:
+    """``gamma=2:80:5`` (start:stop:count, linear) or ``substrate=poppy,millet`` (a list)."""
+    import numpy as np
+
+    from hopper_mj import config
+
+    key, sep, spec = text.partition("=")
+    if not sep or not key or not spec:
+        raise CliError(f"--axis {text!r} is not KEY=START:STOP:COUNT or KEY=V1,V2,...")
+    key = key.strip().replace("-", "_")
+    if spec.count(":") == 2:
+        lo, hi, n = spec.split(":")
+        try:
+            start, stop, count = float(lo), float(hi), int(n)
+        except ValueError:
+            raise CliError(f"--axis {text!r}: START and STOP must be numbers, COUNT an "
+                           "integer >= 1") from None
+        if count < 1:
+            raise CliError(f"--axis {text!r}: COUNT must be >= 1")
+        return key, [float(v) for v in np.linspace(start, stop, count)]
+    return key, [config.parse_value(v.strip()) for v in spec.split(",")]
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    import dataclasses
+
+    from hopper_mj import sweep
+    from hopper_mj.simulate import SIMULATE_KEYS
+
+    axes = dict(_parse_axis(a) for a in args.axis)
+    if args.model == "reduced":
+        import reduced
+
+        allowed = [f.name for f in dataclasses.fields(reduced.ReducedParams)]
+        fn = sweep.reduced_point
+        fixed = {"periods": args.periods}
+    else:
+        allowed = list(SIMULATE_KEYS)
+        fn = sweep.mujoco_point
+        fixed = {}
+    for key in axes:
+        if key not in allowed:
+            raise CliError(f"--axis {key!r} is not a parameter of the {args.model} model; "
+                           f"allowed: {', '.join(sorted(allowed))}")
+    store = _out_dir(args.store)
+    points = [{**p, **fixed} for p in sweep.grid(**axes)]
+    res = sweep.run_sweep(fn, points, store, max_workers=args.workers,
+                          description=f"{args.model} sweep")
+    print(f"{len(res.rows)} points ({res.computed} computed, {res.reused} reused, "
+          f"{res.failed} failed); table: {res.table_path}")
+    for path in sweep.standard_figures(res, list(axes)):
+        print(f"wrote {path}")
+    return 0 if res.failed == 0 else 1
+
+
 COMMANDS: dict[str, Callable[[argparse.Namespace], int]] = {}
 
 
@@ -161,9 +300,61 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default=str(DEFAULT_OUT), help="output directory (default renders)")
     p.set_defaults(func=cmd_figures)
 
+
+    p = sub.add_parser("run", help="run the MuJoCo 3D model and save the trajectory",
+                       description="Simulate the 3D hopper (SI units) and write OUT/NAME.npz "
+                       "with a JSON sidecar, the effective config NAME.toml and "
+                       "NAME_metrics.json.")
+    _add_simulation_options(p)
+    p.add_argument("--out", default=str(DEFAULT_OUT), help="output directory")
+    p.add_argument("--name", default="run", help="file stem of the outputs")
+    p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("render", help="render a saved trajectory: video or long exposure",
+                       description="Render a trajectory written by 'hopper-mj run' "
+                       "off-screen (EGL, else OSMesa; MUJOCO_GL overrides).")
+    p.add_argument("kind", choices=("video", "long-exposure"))
+    p.add_argument("trajectory", help="the .npz written by hopper-mj run")
+    p.add_argument("--out", required=True, help="output file (.mp4/.gif or .png)")
+    p.add_argument("--fps", type=float, default=30.0, help="video frames per second [1/s]")
+    p.add_argument("--slowmo", type=float, default=1.0,
+                   help="slow-motion factor (33.3: a 1000 frame/s camera played at 30)")
+    p.add_argument("--width", type=int, default=640, help="image width [px]")
+    p.add_argument("--height", type=int, default=360, help="image height [px]")
+    p.add_argument("--exposure-s", type=float, default=2.0, help="exposure time [s]")
+    p.add_argument("--no-overlay", action="store_true", help="no time/speed/height text")
+    p.set_defaults(func=cmd_render)
+
+    p = sub.add_parser("sweep", help="resumable parameter sweep of either model",
+                       description="Sweep any parameters of either model on local processes; "
+                       "each point is stored as it finishes, so an interrupted sweep "
+                       "resumes where it stopped.")
+    p.add_argument("--model", choices=("reduced", "mujoco"), default="reduced")
+    p.add_argument("--axis", action="append", required=True, metavar="KEY=SPEC",
+                   help="an axis: KEY=START:STOP:COUNT or KEY=V1,V2,... (repeat for a grid)")
+    p.add_argument("--periods", type=float, default=200.0,
+                   help="motor periods per reduced-model point")
+    p.add_argument("--store", default=str(DEFAULT_OUT / "sweep"), help="sweep directory")
+    p.add_argument("--workers", type=int, default=None, help="local processes (default: cores)")
+    p.set_defaults(func=cmd_sweep)
+
     for register in _EXTRA_PARSERS:
         register(sub)
     return parser
+
+
+def _add_simulation_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--config", help="TOML file or shipped name (e.g. poppy_5v5)")
+    p.add_argument("--substrate", help="glass, sandpaper, cornmeal, salt, poppy or millet")
+    p.add_argument("--voltage-v", type=float, help="motor voltage [V], 3-5.5 (paper's table)")
+    p.add_argument("--frequency-hz", type=float, help="motor frequency [Hz] (instead of volts)")
+    p.add_argument("--bed", help="bed kind (plane, or a heightfield kind)")
+    p.add_argument("--joint", help="free (6 dof) or planar (x, z only)")
+    p.add_argument("--duration-s", type=float, help="simulated time [s]")
+    p.add_argument("--seed", type=int, help="random seed (initial jitter, beds)")
+    p.add_argument("--sample-hz", type=float, help="recording rate [1/s]")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE",
+                   help="any other model parameter, e.g. --set alpha_x=0.3 --set mu=0.7")
 
 
 _EXTRA_PARSERS: list[Callable[[Any], None]] = []

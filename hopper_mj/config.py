@@ -47,7 +47,12 @@ def load(path_or_name: str | Path, *, allowed: Iterable[str]) -> dict[str, Any]:
     except tomllib.TOMLDecodeError as exc:
         raise ValueError(f"config {str(path)!r} is not valid TOML: {exc}") from None
     check_keys(data, allowed, where=f"config {str(path)!r}")
-    return data
+    return {k: _tuples(v) for k, v in data.items()}
+
+
+def _tuples(value: Any) -> Any:
+    """TOML arrays become tuples: parameters are frozen, hashable values."""
+    return tuple(_tuples(v) for v in value) if isinstance(value, list) else value
 
 
 def check_keys(data: Mapping[str, Any], allowed: Iterable[str], *, where: str) -> None:
@@ -63,7 +68,7 @@ def check_keys(data: Mapping[str, Any], allowed: Iterable[str], *, where: str) -
 def parse_value(text: str) -> Any:
     """A command-line ``KEY=VALUE`` value, parsed as a TOML value (bare words as strings)."""
     try:
-        return tomllib.loads(f"v = {text}")["v"]
+        return _tuples(tomllib.loads(f"v = {text}")["v"])
     except tomllib.TOMLDecodeError:
         return text
 

@@ -230,3 +230,89 @@ def finite_or_nan(value: Any) -> float:
     except (TypeError, ValueError):
         return math.nan
     return v
+
+
+# --------------------------------------------------------------------------- point functions
+def _phases(touchdowns, omega_phase0: float, after: float) -> list[float]:
+    import numpy as np
+
+    t = np.asarray(touchdowns, dtype=float)
+    return [float(v) for v in np.mod(t[t > after] + omega_phase0, 2 * np.pi)]
+
+
+def reduced_point(*, periods: float = 200.0, dtau: float = 0.01, method: str = "paper",
+                  **params: Any) -> dict[str, Any]:
+    """One point of a reduced-model sweep: metrics plus touchdown phases (mod 2 pi) after
+    the first half of the run (for bifurcation diagrams)."""
+    import reduced
+
+    p = reduced.ReducedParams(**params)
+    traj = reduced.simulate(p, periods=periods, dtau=dtau, method=method)
+    out = dict(reduced.metrics(traj))
+    out["touchdown_phases_rad"] = _phases(traj.touchdowns, p.phi0, traj.tau[-1] / 2)
+    return out
+
+
+def mujoco_point(**kwargs: Any) -> dict[str, Any]:
+    """One point of a MuJoCo sweep: ``hopper_mj.simulate(**kwargs)`` metrics plus touchdown
+    phases (mod 2 pi, motor phase) after the first half of the run."""
+    import hopper_mj
+
+    traj = hopper_mj.simulate(**kwargs)
+    out = dict(traj.metrics())
+    omega = 2 * math.pi * traj.params.resolved_frequency_hz
+    out["touchdown_phases_rad"] = _phases(omega * traj.touchdown_s, traj.params.phi0_rad,
+                                          omega * traj.time_s[-1] / 2)
+    return out
+
+
+# --------------------------------------------------------------------------- figures
+def standard_figures(result: SweepResult, axes: Sequence[str]) -> list[Path]:
+    """Speed map (two numeric axes) or speed and bifurcation plots (one numeric axis)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from hopper_mj.io import atomic_path, write_sidecar
+
+    numeric = [a for a in axes
+               if all(isinstance(v, (int, float)) for v in result.column(a))]
+    speed = np.array([finite_or_nan(v) for v in result.column("speed_a_omega")]) \
+        if result.rows and "speed_a_omega" in result.rows[0] else None
+    written: list[Path] = []
+    if speed is None or not numeric:
+        return written
+
+    def save(fig, name: str, meta: dict[str, Any]) -> None:
+        path = result.store / name
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, dpi=130)
+        plt.close(fig)
+        write_sidecar(path, {"sweep": str(result.store), **meta})
+        written.append(path)
+
+    if len(numeric) >= 2 and len(axes) == 2:
+        a, b = numeric[:2]
+        xa, xb = sorted(set(result.column(a))), sorted(set(result.column(b)))
+        grid_ = np.full((len(xb), len(xa)), np.nan)
+        for row, v in zip(result.rows, speed, strict=True):
+            grid_[xb.index(row[b]), xa.index(row[a])] = v
+        fig, ax = plt.subplots(figsize=(6, 4.5), layout="constrained")
+        mesh = ax.pcolormesh(xa, xb, grid_, shading="nearest", cmap="viridis")
+        fig.colorbar(mesh, ax=ax, label="mean speed [A omega]")
+        ax.set(xlabel=a, ylabel=b, title="mean speed")
+        save(fig, f"speed_map_{a}_{b}.png", {"x": a, "y": b})
+    elif len(axes) == 1:
+        a = numeric[0]
+        xs = np.array(result.column(a), dtype=float)
+        fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(6, 6), sharex=True, layout="constrained")
+        ax1.plot(xs, speed, "o-")
+        ax1.set(ylabel="mean speed [A omega]")
+        for x, ph in zip(xs, result.column("touchdown_phases_rad"), strict=True):
+            ph = json.loads(ph) if isinstance(ph, str) else (ph or [])
+            ax2.plot(np.full(len(ph), x), ph, ",k", alpha=0.5)
+        ax2.set(xlabel=a, ylabel="touchdown phase [rad]", ylim=(0, 2 * math.pi))
+        save(fig, f"bifurcation_{a}.png", {"x": a})
+    return written

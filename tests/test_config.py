@@ -45,5 +45,12 @@ def test_assignments_parse_as_toml_values():
 
 
 def test_to_toml_round_trips():
-    data = {"substrate": "poppy", "voltage_v": 5.5, "seed": 0, "planar": True, "xs": [1, 2.5]}
-    assert tomllib.loads(config.to_toml(data)) == data
+    data = {"substrate": "poppy", "voltage_v": 5.5, "seed": 0, "planar": True, "xs": (1, 2.5)}
+    assert tomllib.loads(config.to_toml(data)) == {**data, "xs": [1, 2.5]}
+
+
+def test_arrays_become_tuples(tmp_path):
+    f = tmp_path / "c.toml"
+    f.write_text("motor_offset_m = [0.001, 0.0]\n")
+    assert config.load(f, allowed={"motor_offset_m"}) == {"motor_offset_m": (0.001, 0.0)}
+    assert config.parse_value("[1, 2]") == (1, 2)
