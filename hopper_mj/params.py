@@ -140,7 +140,9 @@ class HopperParams:
         check_real("stall_torque_n_m", self.stall_torque_n_m, lo=0, lo_open=True, hi=1.0)
         check_real("phi0_rad", self.phi0_rad, lo=-4 * math.pi, hi=4 * math.pi)
         check_real("initial_gap_m", self.initial_gap_m, lo=0, hi=0.1)
-        check_real("gravity_m_s2", self.gravity_m_s2, lo=0, hi=100)
+        # up to 1e3 m/s^2: the cross-check (hopper_mj.compare) reaches Gamma = A omega^2 / g
+        # down to ~1 at the mechanism's own A and f by raising g (481 m/s^2 at Gamma 2)
+        check_real("gravity_m_s2", self.gravity_m_s2, lo=0, hi=1e3)
         check_choice("bed", self.bed, BEDS)
         if self.frequency_hz is not None:
             check_real("frequency_hz", self.frequency_hz, lo=1, hi=1e4)
