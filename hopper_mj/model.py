@@ -38,13 +38,23 @@ CANONICAL_FILES = {"hopper.xml": False, "scene_plane.xml": True}  # file -> with
 PLATFORM, ROOT, BASE, MOTOR, ROTOR = "platform", "root", "base", "motor", "rotor"
 HINGE, ACTUATOR, LED_SITE, LED_GEOM = "rotor_hinge", "rotor_drive", "led", "led_lamp"
 KEYFRAME = "start"
+CONTACT_SENSOR = "bed_contact"
 
-# Drive gains of drive="constant", in units of the rotor inertia I_r and the timestep dt:
-# kv dt = DRIVE_KV_STEPS I_r (the velocity error decays ~20x per step; implicit in
-# implicitfast, so stable), kp = DRIVE_KP_FRACTION kv / dt (the phase error relaxes over
-# ~1/0.05 = 20 steps; kp dt / kv << 2 keeps the explicit position term stable).
-DRIVE_KV_STEPS = 20.0
-DRIVE_KP_FRACTION = 0.05
+# The constant-speed drive (drive="constant", the paper's assumption of a fixed omega).
+# The rotor's own inertia I_r about the hinge is ~1e-9 kg m^2, so a servo stiff enough to
+# hold omega against the load would need implicit integration, and semi-implicit Euler /
+# implicitfast do not conserve momentum with a body spinning at omega dt ~ 0.04 rad per
+# step: measured in free space, the free-joint centre of mass accelerates spuriously by
+# ~0.2 m/s^2 (2 % of g) at dt = 2e-5 s, first order in dt, and the platform pitches away.
+# RK4 conserves it (to rounding) but is explicit. So the speed is held the way a regulated
+# motor holds it: a flywheel inertia DRIVE_FLYWHEEL_RATIO x I_r as armature in the hinge's
+# relative coordinate (no coupling to the platform's motion, so it adds no physics but
+# inertia against load torques), and a gentle phase-locked servo on top: the speed error
+# relaxes in DRIVE_SPEED_TIME_S, the phase loop is damped (ratio ~0.7). Measured on the bed:
+# phase error ~1e-3 rad.
+DRIVE_FLYWHEEL_RATIO = 1.0e4
+DRIVE_SPEED_TIME_S = 0.01
+DRIVE_PHASE_RATE_1_S = 50.0  # kp = DRIVE_PHASE_RATE_1_S kv
 ACT_RANGE_RAD = 1.0e9  # the integrated phase reference; ~5e5 s of running at 285 Hz
 
 MOUNT_THICKNESS_M = 2.0e-3  # foam block + tape beside each flat motor face (our estimate)
@@ -92,10 +102,16 @@ def rotor_inertia_kg_m2(p: HopperParams) -> float:
     return p.rotor_mass_kg * (p.rotor_radius_m**2 + 0.5 * lay.rotor_geom_radius_m**2)
 
 
+def drive_armature_kg_m2(p: HopperParams) -> float:
+    """The flywheel inertia (hinge armature) of the constant-speed drive; 0 for "dc"."""
+    return DRIVE_FLYWHEEL_RATIO * rotor_inertia_kg_m2(p) if p.drive == "constant" else 0.0
+
+
 def drive_gains(p: HopperParams) -> tuple[float, float]:
-    """(kp N m/rad, kv N m s/rad) of the constant-speed drive for this rotor and timestep."""
-    kv = DRIVE_KV_STEPS * rotor_inertia_kg_m2(p) / p.timestep_s
-    return DRIVE_KP_FRACTION * kv / p.timestep_s, kv
+    """(kp N m/rad, kv N m s/rad) of the constant-speed drive for this rotor."""
+    inertia = rotor_inertia_kg_m2(p) + drive_armature_kg_m2(p)
+    kv = inertia / DRIVE_SPEED_TIME_S
+    return DRIVE_PHASE_RATE_1_S * kv, kv
 
 
 _Y_AXIS_QUAT = [math.sqrt(0.5), math.sqrt(0.5), 0.0, 0.0]  # turns a geom's z axis onto -y
@@ -114,8 +130,11 @@ def build_spec(params: HopperParams | None = None, *, scene: bool = True) -> muj
     spec.compiler.autolimits = True
     opt = spec.option
     opt.timestep = p.timestep_s
-    opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    opt.integrator = mujoco.mjtIntegrator.mjINT_RK4  # conserves momentum; see the drive
     opt.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    # Cold-started constraint solver: each step depends on the state alone, so a run split
+    # into chunks (mujoco.rollout) or replayed from a saved state is bit-identical.
+    opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_WARMSTART)
     opt.gravity = [0.0, 0.0, -p.gravity_m_s2]
     solref = (p.solref_timeconst_s, p.solref_dampratio)
     lay = Layout.of(p)
@@ -172,7 +191,8 @@ def build_spec(params: HopperParams | None = None, *, scene: bool = True) -> muj
         mass=p.motor_case_mass_kg, contype=0, conaffinity=0, material="metal",
     )
     rotor = motor.add_body(name=ROTOR)
-    rotor.add_joint(name=HINGE, type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 1, 0])
+    rotor.add_joint(name=HINGE, type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 1, 0],
+                    armature=drive_armature_kg_m2(p))
     rotor.add_geom(
         name="eccentric", type=mujoco.mjtGeom.mjGEOM_CYLINDER,
         size=[lay.rotor_geom_radius_m, lay.rotor_geom_half_length_m, 0],
@@ -206,6 +226,12 @@ def build_spec(params: HopperParams | None = None, *, scene: bool = True) -> muj
     spec.add_numeric(name=aero.NUMERIC_NAME, size=aero.HEADER_SIZE + aero.PATCH_STRIDE * n_patch,
                      data=[0.0] * (aero.HEADER_SIZE + aero.PATCH_STRIDE * n_patch))
     _fill_aero_numeric(spec, p, scene=scene)
+    if scene:
+        # contact found between bed and mechanism, per step (read by the run loop)
+        spec.add_sensor(name=CONTACT_SENSOR, type=mujoco.mjtSensor.mjSENS_CONTACT,
+                        objtype=mujoco.mjtObj.mjOBJ_GEOM, objname="bed",
+                        reftype=mujoco.mjtObj.mjOBJ_XBODY, refname=PLATFORM,
+                        intprm=[1, 3, 1])  # data="found", reduce="netforce", num=1
     qpos, qvel, actv, ctrl = start_state(p, spec.compile())
     spec.add_key(name=KEYFRAME, qpos=qpos, qvel=qvel, act=actv, ctrl=ctrl)
     return spec
@@ -265,30 +291,42 @@ def start_state(p: HopperParams, model: mujoco.MjModel | None = None, *,
 
 def _settle_twist(p: HopperParams, model: mujoco.MjModel, qpos: list[float],
                   qvel: list[float], act: list[float], ctrl: list[float]) -> list[float]:
-    """Correct the platform twist so that its period means vanish in free space."""
+    """Correct the platform twist so that its period means vanish in free space.
+
+    The total momentum is conserved (RK4), so the centre-of-mass velocity is zeroed exactly
+    at t = 0 after each correction of the platform's period-mean angular velocity (which
+    is measured over one simulated period; three passes leave < 1e-6 of it).
+    """
     m = copy.copy(model)
     m.opt.gravity[:] = 0.0
     m.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
     d = mujoco.MjData(m)
     n = max(1, round(2 * math.pi / (p.omega_rad_s * p.timestep_s)))
     v = np.array(qvel, dtype=float)
-    lin = slice(0, 3) if p.joint == "free" else slice(0, 2)
-    for _ in range(2):
+    lin = [0, 1, 2] if p.joint == "free" else [0, 1]
+    com_axes = [0, 1, 2] if p.joint == "free" else [0, 2]
+
+    def start() -> None:
         mujoco.mj_resetData(m, d)
         d.qpos[:], d.qvel[:], d.ctrl[:] = qpos, v, ctrl
         d.act[:] = act
-        com_vel, ang_vel = np.zeros(3), np.zeros(3)
-        for _ in range(n):
-            mujoco.mj_step(m, d)
-            mujoco.mj_subtreeVel(m, d)
-            com_vel += d.subtree_linvel[0] / n
-            if p.joint == "free":
+        mujoco.mj_forward(m, d)
+
+    def zero_com_velocity() -> None:
+        start()
+        mujoco.mj_subtreeVel(m, d)
+        v[lin] -= d.subtree_linvel[0][com_axes]
+
+    zero_com_velocity()
+    if p.joint == "free":
+        for _ in range(3):
+            start()
+            ang_vel = np.zeros(3)
+            for _ in range(n):
+                mujoco.mj_step(m, d)
                 ang_vel += d.qvel[3:6] / n
-        if p.joint == "free":
             v[3:6] -= ang_vel
-            v[lin] -= com_vel
-        else:
-            v[lin] -= com_vel[[0, 2]]
+            zero_com_velocity()
     return v.tolist()
 
 

@@ -1,7 +1,9 @@
 <mujoco model="hopper">
   <compiler angle="radian"/>
 
-  <option timestep="2e-05" gravity="0 0 -9.8" integrator="implicitfast" cone="elliptic"/>
+  <option timestep="2e-05" gravity="0 0 -9.8" integrator="RK4" cone="elliptic">
+    <flag warmstart="disable"/>
+  </option>
 
   <size nkey="1"/>
 
@@ -24,7 +26,7 @@
       <body name="motor" pos="0 0 0.0075">
         <geom name="motor_case" size="0.005 0.0015" quat="0.707107 0.707107 0 0" type="cylinder" contype="0" conaffinity="0" mass="0.000732" material="metal"/>
         <body name="rotor">
-          <joint name="rotor_hinge" axis="0 1 0"/>
+          <joint name="rotor_hinge" armature="1.239e-05" axis="0 1 0"/>
           <geom name="eccentric" size="0.0015 0.0009" pos="0 0 0.0025" quat="0.707107 0.707107 0 0" type="cylinder" contype="0" conaffinity="0" mass="0.000168" material="brass"/>
         </body>
       </body>
@@ -32,7 +34,7 @@
   </worldbody>
 
   <actuator>
-    <general name="rotor_drive" joint="rotor_hinge" actlimited="true" actrange="-1000000000 1000000000" dyntype="integrator" biastype="affine" gainprm="3.0975" biasprm="0 -3.0975 -0.001239"/>
+    <general name="rotor_drive" joint="rotor_hinge" actlimited="true" actrange="-1000000000 1000000000" dyntype="integrator" biastype="affine" gainprm="0.0619562" biasprm="0 -0.0619562 -0.00123912"/>
   </actuator>
 
   <custom>
@@ -40,6 +42,6 @@
   </custom>
 
   <keyframe>
-    <key name="start" qvel="-0.397949 -0.000230138 -0.00945548 0.00185156 -20.6032 -0.283897 1790.71" act="0.716283" ctrl="1790.71"/>
+    <key name="start" qvel="-0.401444 1.264e-06 0 0.000192068 -20.6304 -0.281907 1790.71" act="35.8142" ctrl="1790.71"/>
   </keyframe>
 </mujoco>

@@ -98,7 +98,8 @@ def test_mjcf_round_trip_loads_in_plain_mujoco(kw):
     assert m2.numeric_data == pytest.approx(m.numeric_data, rel=1e-5, abs=1e-12)
     assert m2.opt.timestep == m.opt.timestep
     assert m2.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
-    assert m2.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    assert m2.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4
+    assert m2.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_WARMSTART
 
 
 def test_canonical_files_match_the_builder():
