@@ -180,28 +180,89 @@ def passive_callback(model: mujoco.MjModel, data: mujoco.MjData) -> None:
 
     Models without a ``hopper_aero`` numeric field are left untouched.
     """
+    wrench = reference_wrench(model, data)
+    if wrench is not None:
+        body = law_of(model).body_id
+        mujoco.mj_applyFT(model, data, *wrench, data.xpos[body], body, data.qfrc_passive)
+
+
+def reference_wrench(model: mujoco.MjModel, data: mujoco.MjData
+                     ) -> tuple[np.ndarray, np.ndarray] | None:
+    """The Python law's (force, torque) now, or None where it applies nothing."""
     law = law_of(model)
     if law is None or law.bed.kind == "none" or (law.alpha_z == 0 and law.alpha_x == 0):
-        return
-    force, torque = law.wrench(model, data)
-    mujoco.mj_applyFT(model, data, force, torque, data.xpos[law.body_id], law.body_id,
-                      data.qfrc_passive)
+        return None
+    return law.wrench(model, data)
+
+
+_verified: dict[int, mujoco.MjModel] = {}
+_native_failure: list[str] = []
+
+
+def _native_callback(models: tuple[mujoco.MjModel, ...], native: bool | None):
+    """The ctypes pointer of the compiled law, checked on every model; None to use Python."""
+    if native is False:
+        return None
+    from hopper_mj import native as native_lib
+    from hopper_mj.errors import NativeCallbackUnavailable
+
+    try:
+        pointer = native_lib.passive_pointer()
+        for m in models:
+            if _verified.get(m._address) is not m:
+                native_lib.verify(m, reference_wrench)
+                _verified[m._address] = m
+    except NativeCallbackUnavailable as exc:
+        if native:
+            raise
+        if not _native_failure:
+            import warnings
+
+            warnings.warn(f"using the Python suction callback: {exc}", stacklevel=3)
+        _native_failure.append(str(exc))
+        return None
+    return pointer
 
 
 @contextlib.contextmanager
-def installed(*models: mujoco.MjModel) -> Iterator[None]:
-    """Install :func:`passive_callback` for the block; restore the previous callback after.
+def installed(*models: mujoco.MjModel, native: bool | None = None) -> Iterator[None]:
+    """Install the suction callback for the block; restore the previous callback after.
 
-    Call it after compiling the models (MuJoCo issue #1014). Their laws are read and cached
-    on entry (so a malformed field fails here, not inside MuJoCo) and dropped on exit.
+    ``native=None`` (default) uses the compiled law (:mod:`hopper_mj.native`) where it
+    builds, loads and agrees with this module's :func:`passive_callback` on every model
+    (checked once per model), else this Python reference with a one-time warning;
+    ``native=True`` requires it (NativeCallbackUnavailable otherwise); ``native=False``
+    uses the Python reference. Call it after compiling the models (MuJoCo issue #1014).
+    The laws are read and cached on entry (so a malformed field fails here, not inside
+    MuJoCo) and dropped on exit.
     """
     previous = mujoco.get_mjcb_passive()
     for m in models:
         law_of(m)
-    mujoco.set_mjcb_passive(passive_callback)
+    pointer = _native_callback(models, native)
+    mujoco.set_mjcb_passive(passive_callback if pointer is None else pointer)
     try:
         yield
     finally:
         mujoco.set_mjcb_passive(previous)
         for m in models:
             _registry.pop(m._address, None)
+
+
+def active_kind() -> str:
+    """Which suction callback is installed now: "native", "python", "other" or "none"."""
+    cb = mujoco.get_mjcb_passive()
+    if cb is None:
+        return "none"
+    if cb is passive_callback:
+        return "python"
+    from hopper_mj import native as native_lib
+
+    try:
+        ours = native_lib.passive_pointer()
+    except Exception:  # noqa: BLE001 - no native library: not ours
+        return "other"
+    import ctypes
+
+    same = ctypes.cast(cb, ctypes.c_void_p).value == ctypes.cast(ours, ctypes.c_void_p).value
+    return "native" if same else "other"

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -65,6 +66,7 @@ class Recorder:
         }
         self._vel6 = np.empty(6)
         self._f6 = np.empty(6)
+        self.scratch = mujoco.MjData(model)
 
     # named accessors -----------------------------------------------------------------
     def base_gap_m(self, d: mujoco.MjData) -> float:
@@ -85,13 +87,16 @@ class Recorder:
             total += self._f6[0]
         return total
 
-    def record(self, i: int, d: mujoco.MjData) -> None:
-        """Store sample i. Poses and velocities are recomputed for the current qpos/qvel
-        (after mj_step MuJoCo's xpos etc. still describe the start of the step); contact
-        state and force are those of the last step's collision (t - dt)."""
-        mujoco.mj_kinematics(self.m, d)
-        mujoco.mj_comPos(self.m, d)
-        mujoco.mj_comVel(self.m, d)
+    def record(self, i: int, state: np.ndarray) -> None:
+        """Store sample i from a full physics state (mjSTATE_FULLPHYSICS vector).
+
+        The state is loaded into the recorder's own MjData and mj_forward run there, so
+        every derived quantity (poses, velocities, contacts and their forces) describes
+        exactly that state, and the run itself is untouched.
+        """
+        d = self.scratch
+        mujoco.mj_setState(self.m, d, state, STATE_SPEC)
+        mujoco.mj_forward(self.m, d)
         c, b = self.cols, self.body
         c["time_s"][i] = d.time
         c["pos_m"][i] = d.xpos[b]
@@ -168,14 +173,35 @@ def initial_data(model: mujoco.MjModel, params: HopperParams, seed: int | None
     return d, phase0
 
 
-def run(params: HopperParams, *, duration_s: float, seed: int | None = 0,
-        sample_hz: float | None = None, model: mujoco.MjModel | None = None) -> Trajectory:
-    """Simulate ``params`` for ``duration_s`` and return the sampled :class:`Trajectory`.
+STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
+CHUNK_STEPS = 4000  # steps per rollout call: bounds memory (~nstate x 8 B x this per run)
 
-    Contact transitions (takeoff/touchdown) are detected at every step; everything else is
-    sampled every round(1 / (sample_hz dt)) steps. Raises SimulationDiverged on any MuJoCo
-    warning or non-finite state, naming the time and what to change.
-    """
+
+@dataclass
+class RunPlan:
+    """One simulation set up for :func:`advance`: its model, start state and record."""
+
+    params: HopperParams
+    model: mujoco.MjModel
+    seed: int | None
+    steps_per_sample: int
+    n_samples: int
+    state: np.ndarray  # current full physics state
+    ctrl: np.ndarray
+    phase0: float
+    recorder: Recorder
+    contact: bool
+    takeoffs: list[float] = field(default_factory=list)
+    touchdowns: list[float] = field(default_factory=list)
+
+    @property
+    def n_steps(self) -> int:
+        return (self.n_samples - 1) * self.steps_per_sample
+
+
+def plan(params: HopperParams, *, duration_s: float, seed: int | None = 0,
+         sample_hz: float | None = None, model: mujoco.MjModel | None = None) -> RunPlan:
+    """Validate the run options, build the model and the seeded start state."""
     duration_s = check_real("duration_s", duration_s, lo=0, lo_open=True, hi=3600)
     rate = DEFAULT_SAMPLE_HZ if sample_hz is None else check_real(
         "sample_hz", sample_hz, lo=0, lo_open=True, hi=1.0 / params.timestep_s)
@@ -187,39 +213,120 @@ def run(params: HopperParams, *, duration_s: float, seed: int | None = 0,
     n_steps = math.ceil(round(duration_s / dt, 6))
     n_samples = n_steps // k + 1
     d, phase0 = initial_data(m, params, seed)
+    state = np.empty(mujoco.mj_stateSize(m, STATE_SPEC))
+    mujoco.mj_getState(m, d, state, STATE_SPEC)
     rec = Recorder(m, params, n_samples)
-    rec.record(0, d)
-    takeoffs: list[float] = []
-    touchdowns: list[float] = []
-    contact = d.ncon > 0
-    min_gap = math.inf
-    step = mujoco.mj_step
-    with aero.installed(m):
-        for i in range(1, n_samples):
-            for _ in range(k):
-                step(m, d)
-                now = d.ncon > 0
-                if now != contact:  # ncon describes the state at the start of the step
-                    (touchdowns if now else takeoffs).append(d.time - dt)
-                    contact = now
-            _check(d, params)
-            rec.record(i, d)
-            min_gap = min(min_gap, rec.cols["gap_m"][i])
-    cols = rec.cols
-    err = cols["rotor_phase_rad"] - params.omega_rad_s * cols["time_s"] - phase0
+    rec.record(0, state)
+    return RunPlan(params=params, model=m, seed=seed, steps_per_sample=k, n_samples=n_samples,
+                   state=state, ctrl=d.ctrl.copy(), phase0=phase0, recorder=rec,
+                   contact=bool(d.ncon > 0))
+
+
+def advance(plans: Sequence[RunPlan], *, nthread: int = 0, native: bool | None = None) -> None:
+    """Run every plan to its end, in chunks of :data:`CHUNK_STEPS` steps of mujoco.rollout.
+
+    All plans must have the same number of steps and models of one size (as
+    :func:`hopper_mj.batch.simulate_many` groups them). ``nthread`` 0 steps in this thread;
+    more needs the native suction callback (a Python callback holds the GIL). A chunk's
+    per-step contact sensor gives the takeoff/touchdown times (the sensor reads the state
+    at the start of each step); every ``steps_per_sample`` steps the state is recorded.
+    Raises SimulationDiverged naming when, and what to change, on a non-finite state or a
+    rollout stopped by MuJoCo's instability check.
+    """
+    from mujoco import rollout
+
+    n_steps = {p.n_steps for p in plans}
+    if len(n_steps) != 1:
+        raise ValueError(f"plans have different step counts {sorted(n_steps)}; group them")
+    total = n_steps.pop()
+    models = [p.model for p in plans]
+    nthread = max(0, int(nthread))
+    datas = [mujoco.MjData(models[0]) for _ in range(max(1, nthread))]
+    dt = models[0].opt.timestep
+    controls = np.stack([p.ctrl for p in plans])[:, None, :]
+    done = 0
+    with aero.installed(*models, native=native), rollout.Rollout(nthread=nthread) as pool:
+        while done < total:
+            k = plans[0].steps_per_sample
+            nstep = min(CHUNK_STEPS - CHUNK_STEPS % k if CHUNK_STEPS >= k else k, total - done)
+            states, sensors = pool.rollout(models, datas, np.stack([p.state for p in plans]),
+                                           controls, nstep=nstep)
+            for p, st, se in zip(plans, states, sensors, strict=True):
+                _absorb(p, st, se, done, dt)
+            warn: dict[str, int] = {}
+            for d in datas:
+                warn.update(_warnings(d))
+            if warn:
+                what = ", ".join(f"{k} x{v}" for k, v in warn.items())
+                _diverged(plans[0].params, plans[0].state[0], what)
+            done += nstep
+
+
+def _absorb(p: RunPlan, states: np.ndarray, sensors: np.ndarray, done: int, dt: float) -> None:
+    """Take one chunk of a plan's rollout: check it, find contact events, record samples."""
+    time = states[:, 0]
+    t_start = p.state[0]
+    bad = ~np.isfinite(states).all(axis=1)
+    stalled = np.diff(np.concatenate([[t_start], time])) <= 0  # rollout stops on divergence
+    if bad.any() or stalled.any():
+        i = int(np.argmax(bad | stalled))
+        _diverged(p.params, t_start + i * dt)
+    if sensors.shape[1]:
+        found = sensors[:, 0] > 0  # contact at the start of each step
+        prev = np.concatenate([[p.contact], found[:-1]])
+        for i in np.flatnonzero(found != prev):
+            (p.touchdowns if found[i] else p.takeoffs).append(float(time[i] - dt))
+        p.contact = bool(found[-1])
+    k = p.steps_per_sample
+    for j in range(k - 1 - (done % k), len(states), k):  # steps done + j + 1 = multiples of k
+        p.recorder.record((done + j + 1) // k, states[j])
+    p.state = states[-1].copy()
+
+
+def _diverged(params: HopperParams, time_s: float,
+              what: str = "non-finite or exploding state") -> None:
+    raise SimulationDiverged(
+        f"the MuJoCo run went unstable at t = {time_s:.6g} s ({what})"
+        f" with timestep_s={params.timestep_s:g}, solref_timeconst_s="
+        f"{params.solref_timeconst_s:g}; try a smaller timestep_s (e.g. "
+        f"{params.timestep_s / 2:g}) or a larger solref_timeconst_s (keep >= 5 timesteps)",
+        time_s=float(time_s),
+    )
+
+
+def finish(p: RunPlan) -> Trajectory:
+    """The :class:`Trajectory` of a plan that :func:`advance` has run."""
+    params, cols = p.params, p.recorder.cols
+    err = cols["rotor_phase_rad"] - params.omega_rad_s * cols["time_s"] - p.phase0
     stats = {
-        "n_steps": (n_samples - 1) * k, "steps_per_sample": k,
-        "phase0_rad": phase0,
+        "n_steps": p.n_steps, "steps_per_sample": p.steps_per_sample,
+        "phase0_rad": p.phase0,
         "max_phase_error_rad": float(np.max(np.abs(err))) if params.drive == "constant"
         else math.nan,
-        "min_gap_m": float(min_gap) if n_samples > 1 else math.nan,
-        "warnings": _warnings(d),
+        "min_gap_m": float(np.min(cols["gap_m"][1:])) if p.n_samples > 1 else math.nan,
+        "raw_contact_transitions": len(p.takeoffs) + len(p.touchdowns),
+        "warnings": {},  # any MuJoCo warning raises SimulationDiverged in advance()
     }
     min_flight = MIN_FLIGHT_PERIODS / params.resolved_frequency_hz
-    takeoff_s, touchdown_s = debounce(takeoffs, touchdowns, min_flight)
-    stats["raw_contact_transitions"] = len(takeoffs) + len(touchdowns)
-    return Trajectory(**cols, takeoff_s=takeoff_s, touchdown_s=touchdown_s,
-                      params=params, seed=seed, sample_hz=1.0 / (k * dt), stats=stats)
+    takeoff_s, touchdown_s = debounce(p.takeoffs, p.touchdowns, min_flight)
+    return Trajectory(**cols, takeoff_s=takeoff_s, touchdown_s=touchdown_s, params=params,
+                      seed=p.seed, sample_hz=1.0 / (p.steps_per_sample * p.model.opt.timestep),
+                      stats=stats)
+
+
+def run(params: HopperParams, *, duration_s: float, seed: int | None = 0,
+        sample_hz: float | None = None, model: mujoco.MjModel | None = None,
+        native: bool | None = None) -> Trajectory:
+    """Simulate ``params`` for ``duration_s`` and return the sampled :class:`Trajectory`.
+
+    Contact transitions (takeoff/touchdown) are detected at every step; everything else is
+    sampled every round(1 / (sample_hz dt)) steps. ``native`` picks the suction callback
+    (None: the compiled one where it loads). Raises SimulationDiverged on an unstable or
+    non-finite state, naming the time and what to change.
+    """
+    p = plan(params, duration_s=duration_s, seed=seed, sample_hz=sample_hz, model=model)
+    advance([p], native=native)
+    return finish(p)
 
 
 def simulate(*, duration_s: float = 0.3, seed: int | None = 0, sample_hz: float | None = None,

@@ -119,7 +119,8 @@ def test_cubic_cutoff_and_far_away_platform():
     assert abs(f_far[2]) < 1e-10 * abs(f[2]) * 1e2
 
 
-def test_callback_writes_qfrc_passive_and_restores_previous(model):
+@pytest.mark.parametrize("native", [False, True])
+def test_callback_writes_qfrc_passive_and_restores_previous(model, native):
     d = _data(model, z_gap=0.0, vel=(0.0, 0.0, -0.5))
     sentinel_calls = []
 
@@ -128,8 +129,8 @@ def test_callback_writes_qfrc_passive_and_restores_previous(model):
 
     mujoco.set_mjcb_passive(sentinel)
     try:
-        with aero.installed(model):
-            assert mujoco.get_mjcb_passive() is aero.passive_callback
+        with aero.installed(model, native=native):
+            assert aero.active_kind() == ("native" if native else "python")
             mujoco.mj_forward(model, d)
             with_cb = d.qfrc_passive.copy()
         assert mujoco.get_mjcb_passive() is sentinel

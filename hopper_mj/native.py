@@ -1,0 +1,175 @@
+"""The native (C) suction callback: built on first use, loaded through ctypes, verified.
+
+The C source ``aero_native.c`` (beside this file) implements exactly the law of
+:mod:`hopper_mj.aero`, reading the same ``hopper_aero`` numeric field through the
+mjModel/mjData pointers MuJoCo hands it. It is compiled once per (MuJoCo version, source)
+with the system C compiler against the headers inside the installed mujoco wheel, and
+linked to the wheel's own libmujoco, into a cache directory (``$HOPPER_MJ_CACHE`` or
+``~/.cache/hopper-mj``). Nothing else is needed on a fresh machine than a C compiler.
+
+A native callback runs without the GIL, so it costs about nothing over the bare MuJoCo step
+and lets ``mujoco.rollout`` run threads. Loading checks that the library was built against
+the headers of the MuJoCo that is running; :func:`verify` checks, per model, that the native
+wrench equals the Python reference. Any failure raises
+:class:`hopper_mj.errors.NativeCallbackUnavailable` with what to do.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import functools
+import hashlib
+import os
+import shutil
+import subprocess
+import sysconfig
+import tempfile
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from hopper_mj.errors import NativeCallbackUnavailable
+
+SOURCE = Path(__file__).with_name("aero_native.c")
+LAYOUT_VERSION = 1  # of the hopper_aero numeric field; must match hopper_mj.aero
+
+
+def mujoco_dir() -> Path:
+    """The installed mujoco package directory (headers in include/, libmujoco.so.*)."""
+    return Path(mujoco.__file__).parent
+
+
+def cache_dir() -> Path:
+    return Path(os.environ.get("HOPPER_MJ_CACHE", Path.home() / ".cache" / "hopper-mj"))
+
+
+def _libmujoco() -> Path:
+    libs = sorted(mujoco_dir().glob("libmujoco.so*"))
+    if not libs:
+        raise NativeCallbackUnavailable(
+            f"no libmujoco.so in {mujoco_dir()}; reinstall mujoco, or use native=False"
+        )
+    return libs[0]
+
+
+def library_path() -> Path:
+    """Where the compiled library for this MuJoCo version and source lives."""
+    digest = hashlib.sha256(SOURCE.read_bytes()).hexdigest()[:12]
+    return cache_dir() / f"hopper_aero_mj{mujoco.mj_version()}_{digest}.so"
+
+
+def build(*, force: bool = False) -> Path:
+    """Compile ``aero_native.c`` if needed (atomically: temp file, then rename)."""
+    out = library_path()
+    if out.is_file() and not force:
+        return out
+    cc = os.environ.get("CC") or sysconfig.get_config_var("CC") or "cc"
+    cc = cc.split()[0]
+    if shutil.which(cc) is None:
+        raise NativeCallbackUnavailable(
+            f"no C compiler ({cc!r}) on PATH to build the native suction callback; "
+            "install one (Debian: apt-get install gcc) or use native=False"
+        )
+    lib = _libmujoco()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=".hopper_aero.", suffix=".so")
+    os.close(fd)
+    cmd = [cc, "-O2", "-shared", "-fPIC", "-ffp-contract=off", "-std=c11",
+           f"-I{mujoco_dir() / 'include'}", str(SOURCE), "-o", tmp,
+           str(lib), f"-Wl,-rpath,{lib.parent}", "-lm"]
+    try:
+        res = subprocess.run(cmd, capture_output=True, text=True)
+        if res.returncode != 0:
+            raise NativeCallbackUnavailable(
+                "building the native suction callback failed "
+                f"({' '.join(cmd)}):\n{res.stderr.strip()}\nuse native=False meanwhile"
+            )
+        os.replace(tmp, out)
+    finally:
+        Path(tmp).unlink(missing_ok=True)
+    return out
+
+
+@functools.cache
+def library() -> ctypes.CDLL:
+    """The loaded library (built if needed), checked against the running MuJoCo."""
+    lib = ctypes.CDLL(str(build()))
+    lib.hopper_aero_header_version.restype = ctypes.c_int
+    lib.hopper_aero_layout_version.restype = ctypes.c_int
+    lib.hopper_aero_wrench.restype = ctypes.c_int
+    lib.hopper_aero_wrench.argtypes = [ctypes.c_void_p, ctypes.c_void_p,
+                                       ctypes.c_void_p, ctypes.c_void_p]
+    header, running = lib.hopper_aero_header_version(), mujoco.mj_version()
+    if header != running:
+        raise NativeCallbackUnavailable(
+            f"native callback built against MuJoCo headers {header} but MuJoCo {running} is "
+            f"running; delete {library_path().parent} to rebuild, or use native=False"
+        )
+    if lib.hopper_aero_layout_version() != LAYOUT_VERSION:
+        raise NativeCallbackUnavailable("native callback reads another hopper_aero layout")
+    return lib
+
+
+def passive_pointer() -> ctypes._CFuncPtr:
+    """The C ``mjcb_passive`` function, as a ctypes pointer for ``mujoco.set_mjcb_passive``."""
+    return library().hopper_aero_passive
+
+
+def wrench(model: mujoco.MjModel, data: mujoco.MjData) -> tuple[int, np.ndarray, np.ndarray]:
+    """(status, force, torque) of the native law now (status 1: applied, 0: none, -1: bad bed)."""
+    force, torque = np.zeros(3), np.zeros(3)
+    status = library().hopper_aero_wrench(model._address, data._address,
+                                          force.ctypes.data, torque.ctypes.data)
+    return status, force, torque
+
+
+def verify(model: mujoco.MjModel, reference, *, rtol: float = 1e-12) -> None:
+    """Check the native wrench equals ``reference(model, data)`` (the Python law) on states
+    of ``model``: at rest, moving, tilted and rotating, near and far from the bed.
+
+    ``reference`` returns (force, torque) or None when the model has no law. Raises
+    NativeCallbackUnavailable on any disagreement (then use native=False and report it).
+    """
+    previous = mujoco.get_mjcb_passive()
+    mujoco.set_mjcb_passive(None)  # the checks' mj_forward must not call anyone's callback
+    try:
+        _verify(model, reference, rtol)
+    finally:
+        mujoco.set_mjcb_passive(previous)
+
+
+def _verify(model: mujoco.MjModel, reference, rtol: float) -> None:
+    rng = np.random.default_rng(12345)
+    data = mujoco.MjData(model)
+    for trial in range(6):
+        if model.nkey:
+            mujoco.mj_resetDataKeyframe(model, data, 0)
+        else:
+            mujoco.mj_resetData(model, data)
+        if trial:
+            data.qvel[:] += rng.normal(scale=0.05, size=model.nv)
+            if model.nq >= 7 and model.jnt_type[0] == mujoco.mjtJoint.mjJNT_FREE:
+                q = data.qpos[3:7] + rng.normal(scale=0.05, size=4)
+                data.qpos[3:7] = q / np.linalg.norm(q)
+                data.qpos[2] += rng.uniform(0, 1e-3)
+        mujoco.mj_forward(model, data)
+        ref = reference(model, data)
+        status, force, torque = wrench(model, data)
+        if ref is None:
+            if status == 1:
+                raise NativeCallbackUnavailable("native law applies a force the reference does not")
+            continue
+        if status != 1:
+            raise NativeCallbackUnavailable(
+                f"native law cannot evaluate this model (status {status}: the bed kind is not "
+                "supported natively); use native=False"
+            )
+        want = np.concatenate(ref)
+        got = np.concatenate([force, torque])
+        scale = max(np.abs(want).max(), 1e-300)
+        if np.abs(got - want).max() > rtol * scale:
+            raise NativeCallbackUnavailable(
+                f"native and Python suction laws disagree (max diff {np.abs(got - want).max():.3g}"
+                f" on a wrench of {scale:.3g}); use native=False and report this"
+            )
