@@ -226,15 +226,34 @@ def build_spec(params: HopperParams | None = None, *, scene: bool = True) -> muj
     spec.add_numeric(name=aero.NUMERIC_NAME, size=aero.HEADER_SIZE + aero.PATCH_STRIDE * n_patch,
                      data=[0.0] * (aero.HEADER_SIZE + aero.PATCH_STRIDE * n_patch))
     _fill_aero_numeric(spec, p, scene=scene)
-    if scene:
-        # contact found between bed and mechanism, per step (read by the run loop)
-        spec.add_sensor(name=CONTACT_SENSOR, type=mujoco.mjtSensor.mjSENS_CONTACT,
-                        objtype=mujoco.mjtObj.mjOBJ_GEOM, objname="bed",
-                        reftype=mujoco.mjtObj.mjOBJ_XBODY, refname=PLATFORM,
-                        intprm=[1, 3, 1])  # data="found", reduce="netforce", num=1
+    _add_sensors(spec, scene=scene)
     qpos, qvel, actv, ctrl = start_state(p, spec.compile())
     spec.add_key(name=KEYFRAME, qpos=qpos, qvel=qvel, act=actv, ctrl=ctrl)
     return spec
+
+
+def _add_sensors(spec: mujoco.MjSpec, *, scene: bool) -> None:
+    """What a run records, as MuJoCo sensors (:data:`SENSORS`): computed inside every step
+    for the state at its start, so mujoco.rollout returns them for every step at no Python
+    cost. With a bed, the bed contact: number of contacts found and their net force
+    (world frame, from bed to mechanism)."""
+    obj = mujoco.mjtObj
+    sens = mujoco.mjtSensor
+    for name, (stype, otype, oname) in {
+        "platform_pos": (sens.mjSENS_FRAMEPOS, obj.mjOBJ_XBODY, PLATFORM),
+        "platform_quat": (sens.mjSENS_FRAMEQUAT, obj.mjOBJ_XBODY, PLATFORM),
+        "platform_linvel": (sens.mjSENS_FRAMELINVEL, obj.mjOBJ_XBODY, PLATFORM),
+        "platform_angvel": (sens.mjSENS_FRAMEANGVEL, obj.mjOBJ_XBODY, PLATFORM),
+        "led_pos": (sens.mjSENS_FRAMEPOS, obj.mjOBJ_SITE, LED_SITE),
+        "rotor_phase": (sens.mjSENS_JOINTPOS, obj.mjOBJ_JOINT, HINGE),
+        "rotor_rate": (sens.mjSENS_JOINTVEL, obj.mjOBJ_JOINT, HINGE),
+    }.items():
+        spec.add_sensor(name=name, type=stype, objtype=otype, objname=oname)
+    if scene:
+        spec.add_sensor(name=CONTACT_SENSOR, type=sens.mjSENS_CONTACT,
+                        objtype=obj.mjOBJ_GEOM, objname="bed",
+                        reftype=obj.mjOBJ_XBODY, refname=PLATFORM,
+                        intprm=[3, 3, 1])  # data="found force", reduce="netforce", num=1
 
 
 def _fill_aero_numeric(spec: mujoco.MjSpec, p: HopperParams, *, scene: bool) -> None:

@@ -44,74 +44,61 @@ def split_kwargs(kwargs: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]
 
 
 class Recorder:
-    """Named accessors over one model's MjData, and the sampled arrays of a run."""
+    """The sampled arrays of one run, filled from the rollout's states and sensor rows.
+
+    Every recorded quantity but qpos/qvel comes from the model's sensors
+    (:func:`hopper_mj.model._add_sensors`), which MuJoCo evaluates inside each step for the
+    state at its start; so sample i (state i k) reads the sensor row of step i k. Nothing
+    is recomputed in Python except the base-centre gap (one vectorised rotation and the
+    one height function, :func:`hopper_mj.bed.height_above_bed_m`).
+    """
 
     def __init__(self, model: mujoco.MjModel, params: HopperParams, n_samples: int):
         self.m, self.p = model, params
-        self.body = model.body(hm.PLATFORM).id
-        self.site = model.site(hm.LED_SITE).id
-        self.hinge_q = model.jnt_qposadr[model.joint(hm.HINGE).id]
-        self.hinge_v = model.jnt_dofadr[model.joint(hm.HINGE).id]
-        self.base = model.geom(hm.BASE).id
         self.bed = BedSurface.from_model(model)
-        self.bottom = np.array([0.0, 0.0, -0.5 * params.platform_thickness_m])
+        self.half_thickness_m = 0.5 * params.platform_thickness_m
+        self.sensor = {}
+        for i in range(model.nsensor):
+            sn = model.sensor(i)
+            self.sensor[sn.name] = slice(int(sn.adr[0]), int(sn.adr[0] + sn.dim[0]))
+        self.qpos = slice(1, 1 + model.nq)  # mjSTATE_FULLPHYSICS: time, qpos, qvel, ...
+        self.qvel = slice(1 + model.nq, 1 + model.nq + model.nv)
         n = n_samples
         self.cols: dict[str, np.ndarray] = {
             "time_s": np.empty(n), "pos_m": np.empty((n, 3)), "quat": np.empty((n, 4)),
             "vel_m_s": np.empty((n, 3)), "ang_vel_rad_s": np.empty((n, 3)),
             "gap_m": np.empty(n), "led_pos_m": np.empty((n, 3)),
             "rotor_phase_rad": np.empty(n), "rotor_rate_rad_s": np.empty(n),
-            "in_contact": np.empty(n, dtype=bool), "normal_force_n": np.empty(n),
+            "in_contact": np.zeros(n, dtype=bool), "normal_force_n": np.zeros(n),
             "qpos": np.empty((n, model.nq)), "qvel": np.empty((n, model.nv)),
         }
-        self._vel6 = np.empty(6)
-        self._f6 = np.empty(6)
-        self.scratch = mujoco.MjData(model)
 
-    # named accessors -----------------------------------------------------------------
-    def base_gap_m(self, d: mujoco.MjData) -> float:
-        """Height of the base's bottom-face centre above the bed (signed)."""
-        point = d.xpos[self.body] + d.xmat[self.body].reshape(3, 3) @ self.bottom
-        return float(height_above_bed_m(self.bed, point, clip=False))
+    def base_gap_m(self, pos: np.ndarray, quat: np.ndarray) -> np.ndarray:
+        """Height (signed) of the base's bottom-face centre above the bed, for poses (n, 3),
+        (n, 4): the centre is pos - T/2 R e_z, R e_z = (2(xz + wy), 2(yz - wx), 1 - 2(x^2 + y^2))."""
+        w, x, y, z = quat.T
+        ez = np.stack([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)], -1)
+        return height_above_bed_m(self.bed, pos - self.half_thickness_m * ez, clip=False)
 
-    def rotor_phase_rad(self, d: mujoco.MjData) -> float:
-        return float(d.qpos[self.hinge_q])
-
-    def rotor_rate_rad_s(self, d: mujoco.MjData) -> float:
-        return float(d.qvel[self.hinge_v])
-
-    def normal_force_n(self, d: mujoco.MjData) -> float:
-        total = 0.0
-        for i in range(d.ncon):
-            mujoco.mj_contactForce(self.m, d, i, self._f6)
-            total += self._f6[0]
-        return total
-
-    def record(self, i: int, state: np.ndarray) -> None:
-        """Store sample i from a full physics state (mjSTATE_FULLPHYSICS vector).
-
-        The state is loaded into the recorder's own MjData and mj_forward run there, so
-        every derived quantity (poses, velocities, contacts and their forces) describes
-        exactly that state, and the run itself is untouched.
-        """
-        d = self.scratch
-        mujoco.mj_setState(self.m, d, state, STATE_SPEC)
-        mujoco.mj_forward(self.m, d)
-        c, b = self.cols, self.body
-        c["time_s"][i] = d.time
-        c["pos_m"][i] = d.xpos[b]
-        c["quat"][i] = d.xquat[b]
-        mujoco.mj_objectVelocity(self.m, d, mujoco.mjtObj.mjOBJ_XBODY, b, self._vel6, 0)
-        c["ang_vel_rad_s"][i] = self._vel6[:3]
-        c["vel_m_s"][i] = self._vel6[3:]
-        c["gap_m"][i] = self.base_gap_m(d)
-        c["led_pos_m"][i] = d.site_xpos[self.site]
-        c["rotor_phase_rad"][i] = self.rotor_phase_rad(d)
-        c["rotor_rate_rad_s"][i] = self.rotor_rate_rad_s(d)
-        c["in_contact"][i] = d.ncon > 0
-        c["normal_force_n"][i] = self.normal_force_n(d)
-        c["qpos"][i] = d.qpos
-        c["qvel"][i] = d.qvel
+    def record(self, idx: np.ndarray, states: np.ndarray, sensors: np.ndarray) -> None:
+        """Store samples ``idx`` from their states (rows, mjSTATE_FULLPHYSICS) and the
+        sensor rows computed for those states."""
+        c, sn = self.cols, self.sensor
+        c["time_s"][idx] = states[:, 0]
+        c["qpos"][idx] = states[:, self.qpos]
+        c["qvel"][idx] = states[:, self.qvel]
+        c["pos_m"][idx] = sensors[:, sn["platform_pos"]]
+        c["quat"][idx] = sensors[:, sn["platform_quat"]]
+        c["vel_m_s"][idx] = sensors[:, sn["platform_linvel"]]
+        c["ang_vel_rad_s"][idx] = sensors[:, sn["platform_angvel"]]
+        c["led_pos_m"][idx] = sensors[:, sn["led_pos"]]
+        c["rotor_phase_rad"][idx] = sensors[:, sn["rotor_phase"]][:, 0]
+        c["rotor_rate_rad_s"][idx] = sensors[:, sn["rotor_rate"]][:, 0]
+        c["gap_m"][idx] = self.base_gap_m(c["pos_m"][idx], c["quat"][idx])
+        if hm.CONTACT_SENSOR in sn:
+            contact = sensors[:, sn[hm.CONTACT_SENSOR]]
+            c["in_contact"][idx] = contact[:, 0] > 0
+            c["normal_force_n"][idx] = contact[:, 3]  # world z of the net bed force
 
 
 def _warnings(d: mujoco.MjData) -> dict[str, int]:
@@ -190,12 +177,13 @@ class RunPlan:
     ctrl: np.ndarray
     phase0: float
     recorder: Recorder
-    contact: bool
+    contact: bool | None  # bed contact at the last step absorbed (None: not started)
     takeoffs: list[float] = field(default_factory=list)
     touchdowns: list[float] = field(default_factory=list)
 
     @property
     def n_steps(self) -> int:
+        """Steps of the run; the engine rolls one more, for the last sample's sensors."""
         return (self.n_samples - 1) * self.steps_per_sample
 
 
@@ -216,10 +204,9 @@ def plan(params: HopperParams, *, duration_s: float, seed: int | None = 0,
     state = np.empty(mujoco.mj_stateSize(m, STATE_SPEC))
     mujoco.mj_getState(m, d, state, STATE_SPEC)
     rec = Recorder(m, params, n_samples)
-    rec.record(0, state)
     return RunPlan(params=params, model=m, seed=seed, steps_per_sample=k, n_samples=n_samples,
                    state=state, ctrl=d.ctrl.copy(), phase0=phase0, recorder=rec,
-                   contact=bool(d.ncon > 0))
+                   contact=None)
 
 
 def advance(plans: Sequence[RunPlan], *, nthread: int = 0, native: bool | None = None) -> None:
@@ -246,9 +233,8 @@ def advance(plans: Sequence[RunPlan], *, nthread: int = 0, native: bool | None =
     controls = np.stack([p.ctrl for p in plans])[:, None, :]
     done = 0
     with aero.installed(*models, native=native), rollout.Rollout(nthread=nthread) as pool:
-        while done < total:
-            k = plans[0].steps_per_sample
-            nstep = min(CHUNK_STEPS - CHUNK_STEPS % k if CHUNK_STEPS >= k else k, total - done)
+        while done <= total:  # one step past the end: the sensors of the final state
+            nstep = min(CHUNK_STEPS, total + 1 - done)
             states, sensors = pool.rollout(models, datas, np.stack([p.state for p in plans]),
                                            controls, nstep=nstep)
             for p, st, se in zip(plans, states, sensors, strict=True):
@@ -263,23 +249,26 @@ def advance(plans: Sequence[RunPlan], *, nthread: int = 0, native: bool | None =
 
 
 def _absorb(p: RunPlan, states: np.ndarray, sensors: np.ndarray, done: int, dt: float) -> None:
-    """Take one chunk of a plan's rollout: check it, find contact events, record samples."""
-    time = states[:, 0]
-    t_start = p.state[0]
+    """Take one chunk of a plan's rollout (steps done .. done + len - 1): check it, find the
+    contact events, record the samples. Sensor row j describes the state at the start of
+    step done + j: the chunk's initial state for j = 0, else states[j - 1]."""
+    begin = np.concatenate([p.state[None, :], states[:-1]])  # the state each row describes
     bad = ~np.isfinite(states).all(axis=1)
-    stalled = np.diff(np.concatenate([[t_start], time])) <= 0  # rollout stops on divergence
+    stalled = states[:, 0] - begin[:, 0] <= 0  # rollout stops a diverged run
     if bad.any() or stalled.any():
-        i = int(np.argmax(bad | stalled))
-        _diverged(p.params, t_start + i * dt)
-    if sensors.shape[1]:
-        found = sensors[:, 0] > 0  # contact at the start of each step
-        prev = np.concatenate([[p.contact], found[:-1]])
-        for i in np.flatnonzero(found != prev):
-            (p.touchdowns if found[i] else p.takeoffs).append(float(time[i] - dt))
+        _diverged(p.params, float(begin[int(np.argmax(bad | stalled)), 0]))
+    if hm.CONTACT_SENSOR in p.recorder.sensor:
+        found = sensors[:, p.recorder.sensor[hm.CONTACT_SENSOR].start] > 0
+        start = found[0] if p.contact is None else p.contact
+        prev = np.concatenate([[start], found[:-1]])
+        for j in np.flatnonzero(found != prev):
+            (p.touchdowns if found[j] else p.takeoffs).append(float(begin[j, 0]))
         p.contact = bool(found[-1])
     k = p.steps_per_sample
-    for j in range(k - 1 - (done % k), len(states), k):  # steps done + j + 1 = multiples of k
-        p.recorder.record((done + j + 1) // k, states[j])
+    rows = np.arange((-done) % k, len(states), k)  # rows whose step is a multiple of k
+    rows = rows[(done + rows) // k < p.n_samples]
+    if rows.size:
+        p.recorder.record((done + rows) // k, begin[rows], sensors[rows])
     p.state = states[-1].copy()
 
 

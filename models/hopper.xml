@@ -37,6 +37,16 @@
     <general name="rotor_drive" joint="rotor_hinge" actlimited="true" actrange="-1000000000 1000000000" dyntype="integrator" biastype="affine" gainprm="0.0619562" biasprm="0 -0.0619562 -0.00123912"/>
   </actuator>
 
+  <sensor>
+    <framepos objtype="xbody" objname="platform" name="platform_pos"/>
+    <framequat objtype="xbody" objname="platform" name="platform_quat"/>
+    <framelinvel objtype="xbody" objname="platform" name="platform_linvel"/>
+    <frameangvel objtype="xbody" objname="platform" name="platform_angvel"/>
+    <framepos objtype="site" objname="led" name="led_pos"/>
+    <jointpos joint="rotor_hinge" name="rotor_phase"/>
+    <jointvel joint="rotor_hinge" name="rotor_rate"/>
+  </sensor>
+
   <custom>
     <numeric name="hopper_aero" size="75" data="1 1 -1 16 0.0014 1790.71 1.77282 0.3 0.0003 0 0.4 -0.015 -0.015 -0.0025 0.0625 -0.015 -0.005 -0.0025 0.0625 -0.015 0.005 -0.0025 0.0625 -0.015 0.015 -0.0025 0.0625 -0.005 -0.015 -0.0025 0.0625 -0.005 -0.005 -0.0025 0.0625 -0.005 0.005 -0.0025 0.0625 -0.005 0.015 -0.0025 0.0625 0.005 -0.015 -0.0025 0.0625 0.005 -0.005 -0.0025 0.0625 0.005 0.005 -0.0025 0.0625 0.005 0.015 -0.0025 0.0625 0.015 -0.015 -0.0025 0.0625 0.015 -0.005 -0.0025 0.0625 0.015 0.005 -0.0025 0.0625 0.015 0.015 -0.0025 0.0625"/>
   </custom>

@@ -42,7 +42,14 @@
   </actuator>
 
   <sensor>
-    <contact geom1="bed" subtree2="platform" reduce="netforce" name="bed_contact"/>
+    <framepos objtype="xbody" objname="platform" name="platform_pos"/>
+    <framequat objtype="xbody" objname="platform" name="platform_quat"/>
+    <framelinvel objtype="xbody" objname="platform" name="platform_linvel"/>
+    <frameangvel objtype="xbody" objname="platform" name="platform_angvel"/>
+    <framepos objtype="site" objname="led" name="led_pos"/>
+    <jointpos joint="rotor_hinge" name="rotor_phase"/>
+    <jointvel joint="rotor_hinge" name="rotor_rate"/>
+    <contact geom1="bed" subtree2="platform" data="found force" reduce="netforce" name="bed_contact"/>
   </sensor>
 
   <custom>
