@@ -1,12 +1,16 @@
-"""Steps per second and real-time factor of the hopper on the plane bed.
+"""Step cost of the hopper on the plane bed, and batch throughput on threads.
 
-Prints, for the default model (poppy seeds, 5.5 V, free joint): the bare MuJoCo step (no
-callback: the floor), the step with the Python suction callback installed, and the full
-recorded run (hopper_mj.simulate: callback + per-step contact check + sampling), with
-their ratios. Timings are wall-clock medians of a few repeats and are noisy on a shared
-machine; nothing here passes or fails.
+Prints, for the default model (poppy seeds, 5.5 V, free joint, RK4, so the passive
+callback runs 4 times per step):
+  - per-step cost: the bare MuJoCo step (no callback: the floor), with the native (C)
+    suction callback, with the Python reference callback, and the full recorded run
+    (hopper_mj.simulate), each with its ratio to the bare step and real-time factor;
+  - batch throughput: N simulations through hopper_mj.batch on 1 and on 2 threads
+    (native callback), and their ratio.
+Wall-clock medians of interleaved repeats, all in this one process; timings are noisy on a
+shared machine and nothing here passes or fails.
 
-    .venv/bin/python benchmarks/bench_step.py [--steps 20000] [--repeats 3]
+    .venv/bin/python benchmarks/bench_step.py [--steps 20000] [--repeats 5] [--batch 8]
 """
 
 from __future__ import annotations
@@ -18,51 +22,78 @@ import time
 import mujoco
 
 from hopper_mj import aero, simulate
+from hopper_mj.batch import plans_for
 from hopper_mj.model import KEYFRAME, build_model
 from hopper_mj.params import HopperParams
+from hopper_mj.simulate import advance
 
 
-def time_steps(model: mujoco.MjModel, n: int, *, callback: bool) -> float:
-    """Seconds for n steps from the start keyframe (median-of-one; caller repeats)."""
+def time_steps(model: mujoco.MjModel, n: int, callback: str) -> float:
+    """Seconds for n steps from the start keyframe with callback "none"|"native"|"python"."""
     d = mujoco.MjData(model)
     mujoco.mj_resetDataKeyframe(model, d, model.key(KEYFRAME).id)
-    if callback:
-        with aero.installed(model):
-            t0 = time.perf_counter()
-            mujoco.mj_step(model, d, nstep=n)
-            return time.perf_counter() - t0
+    if callback == "none":
+        t0 = time.perf_counter()
+        mujoco.mj_step(model, d, nstep=n)
+        return time.perf_counter() - t0
+    with aero.installed(model, native=callback == "native"):
+        assert aero.active_kind() == callback
+        t0 = time.perf_counter()
+        mujoco.mj_step(model, d, nstep=n)
+        return time.perf_counter() - t0
+
+
+def time_batch(n_sims: int, duration_s: float, nthread: int) -> float:
+    """Seconds to advance n_sims prepared plans (model building excluded) on nthread."""
+    plans = plans_for([dict(duration_s=duration_s, seed=s) for s in range(n_sims)])
     t0 = time.perf_counter()
-    mujoco.mj_step(model, d, nstep=n)
+    advance(plans, nthread=nthread if nthread > 1 else 0, native=True)
     return time.perf_counter() - t0
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=20000)
-    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--batch", type=int, default=8, help="simulations per batch")
+    ap.add_argument("--batch-duration-s", type=float, default=0.2)
     args = ap.parse_args()
     p = HopperParams()
     m = build_model(p)
     dt = m.opt.timestep
-    rows = {}
-    for name, cb in (("bare mj_step", False), ("mj_step + Python suction callback", True)):
-        rows[name] = statistics.median(time_steps(m, args.steps, callback=cb)
-                                       for _ in range(args.repeats))
-    dur = args.steps * dt
-    runs = []
-    for _ in range(args.repeats):
+    kinds = {"bare mj_step (no callback)": "none", "mj_step + native C callback": "native",
+             "mj_step + Python callback": "python"}
+    samples: dict[str, list[float]] = {k: [] for k in kinds}
+    samples["hopper_mj.simulate (recorded run)"] = []
+    time_steps(m, 1000, "native")  # build/load the library outside the timings
+    for _ in range(args.repeats):  # interleaved, so load changes hit every row alike
+        for name, cb in kinds.items():
+            samples[name].append(time_steps(m, args.steps, cb))
         t0 = time.perf_counter()
-        simulate(duration_s=dur, seed=0)
-        runs.append(time.perf_counter() - t0)
-    rows["hopper_mj.simulate (recorded run)"] = statistics.median(runs)
-    bare = rows["bare mj_step"]
-    print(f"model: poppy 5.5 V, joint={p.joint}, dt={dt:g} s, {args.steps} steps "
-          f"({dur:g} s simulated), {p.aero_patches ** 2} patches")
-    print(f"{'':38s} {'us/step':>9s} {'steps/s':>10s} {'realtime x':>10s} {'/ bare':>7s}")
+        simulate(duration_s=args.steps * dt, seed=0)
+        samples["hopper_mj.simulate (recorded run)"].append(time.perf_counter() - t0)
+    rows = {k: statistics.median(v) for k, v in samples.items()}
+    bare = rows["bare mj_step (no callback)"]
+    dur = args.steps * dt
+    print(f"model: poppy 5.5 V, joint={p.joint}, RK4, dt={dt:g} s, {args.steps} steps "
+          f"({dur:g} s simulated), {p.aero_patches ** 2} patches, median of {args.repeats}")
+    print(f"{'':36s} {'us/step':>9s} {'steps/s':>10s} {'realtime x':>10s} {'/ bare':>7s}")
     for name, sec in rows.items():
         us = 1e6 * sec / args.steps
-        print(f"{name:38s} {us:9.2f} {args.steps / sec:10.0f} {dur / sec:10.4f} "
-              f"{sec / bare:7.2f}")
+        print(f"{name:36s} {us:9.2f} {args.steps / sec:10.0f} {dur / sec:10.3f} "
+              f"{sec / bare:7.3f}")
+
+    one, two = [], []
+    for _ in range(max(1, args.repeats // 2)):
+        one.append(time_batch(args.batch, args.batch_duration_s, 1))
+        two.append(time_batch(args.batch, args.batch_duration_s, 2))
+    t1, t2 = statistics.median(one), statistics.median(two)
+    sims = args.batch * args.batch_duration_s
+    print(f"\nbatch: {args.batch} simulations x {args.batch_duration_s:g} s (recording "
+          "included, model building excluded)")
+    print(f"  1 thread : {t1:7.3f} s  ({sims / t1:6.3f} simulated s per s)")
+    print(f"  2 threads: {t2:7.3f} s  ({sims / t2:6.3f} simulated s per s)")
+    print(f"  throughput ratio 2 threads / 1 thread: {t1 / t2:.2f}")
 
 
 if __name__ == "__main__":
