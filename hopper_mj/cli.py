@@ -139,10 +139,10 @@ def _write_config(path: Path, values: dict[str, Any], params: Any) -> Path:
 
 def run_and_save(values: dict[str, Any], out: Path, name: str) -> tuple[Any, dict[str, Any]]:
     """Simulate, then write NAME.npz (+ .json sidecar), NAME.toml and NAME_metrics.json."""
+    import inspect
+
     import hopper_mj
     from hopper_mj.io import write_json
-
-    import inspect
 
     defaults = {k: v.default for k, v in inspect.signature(hopper_mj.simulate).parameters.items()
                 if v.default is not inspect.Parameter.empty and v.default is not None}
@@ -198,6 +198,8 @@ def _parse_axis(text: str) -> tuple[str, list[Any]]:
     if not sep or not key or not spec:
         raise CliError(f"--axis {text!r} is not KEY=START:STOP:COUNT or KEY=V1,V2,...")
     key = key.strip().replace("-", "_")
+    if ":" in spec and spec.count(":") != 2:
+        raise CliError(f"--axis {text!r} is not KEY=START:STOP:COUNT or KEY=V1,V2,...")
     if spec.count(":") == 2:
         lo, hi, n = spec.split(":")
         try:
@@ -241,6 +243,102 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     for path in sweep.standard_figures(res, list(axes)):
         print(f"wrote {path}")
     return 0 if res.failed == 0 else 1
+
+
+
+DEMO_SUBSTRATE, DEMO_VOLTAGE_V = "poppy", 5.5
+DEMO_SLOWMO_WINDOW_S = 0.05  # slow-motion clip: 50 ms of sim time as a 1000 frame/s camera
+
+
+def _demo_beds() -> list[str]:
+    from hopper_mj.params import BEDS
+
+    return [b for b in ("plane", "heightfield") if b in BEDS]
+
+
+def cmd_demo(args: argparse.Namespace) -> int:
+    """The README's main job: the paper's fastest case in 3D, rendered, beside the 2D model."""
+    import reduced
+    from hopper_mj import compare
+    from hopper_mj.errors import RenderBackendUnavailable
+    from hopper_mj.io import write_json
+
+    out = _out_dir(args.out)
+    rows: dict[str, dict[str, Any]] = {}
+    trajectories = {}
+    for bed in _demo_beds():
+        values = {"substrate": DEMO_SUBSTRATE, "voltage_v": DEMO_VOLTAGE_V, "bed": bed,
+                  "duration_s": args.duration_s, "seed": args.seed}
+        print(f"[demo] MuJoCo, {bed} bed: {DEMO_SUBSTRATE} at {DEMO_VOLTAGE_V} V for "
+              f"{args.duration_s:g} s ...", flush=True)
+        traj, metrics = run_and_save(values, out, f"demo_{bed}")
+        rows[f"MuJoCo 3D, {bed}"] = metrics
+        trajectories[bed] = traj
+
+    plane = trajectories["plane"]
+    periods = args.duration_s * plane.params.resolved_frequency_hz
+    rp = compare.reduced_params_for(plane.params)
+    print(f"[demo] reduced 2D model at Gamma {rp.gamma:.3g}, alpha_z {rp.alpha_z:.3g}, "
+          f"alpha_x {rp.alpha_x:.3g}, {periods:.0f} periods ...", flush=True)
+    red = reduced.simulate(rp, periods=periods, dtau=0.01, method="paper")
+    red_metrics = reduced.metrics(red)
+    rows["reduced 2D (paper scheme)"] = red_metrics
+
+    rendered: list[str] = []
+    render_error = None
+    if not args.no_render:
+        try:
+            rendered = _demo_renders(trajectories, out, red)
+        except RenderBackendUnavailable as exc:
+            render_error = str(exc)
+
+    _print_summary(rows, plane)
+    write_json(out / "demo_summary.json", {
+        "substrate": DEMO_SUBSTRATE, "voltage_v": DEMO_VOLTAGE_V,
+        "duration_s": args.duration_s, "seed": args.seed, "results": rows,
+        "reduced_params": rp, "renders": rendered, "render_error": render_error})
+    print(f"[demo] outputs in {out}/ (demo_summary.json lists them)")
+    if render_error:
+        print(f"hopper-mj demo: rendering failed, the simulations above are complete: "
+              f"{render_error}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def _demo_renders(trajectories: dict[str, Any], out: Path, red: Any) -> list[str]:
+    from hopper_mj import render
+
+    written = []
+    for bed, traj in trajectories.items():
+        jobs = [
+            (f"demo_{bed}_video.mp4", lambda p, t=traj: render.video(t, p, fps=30, slowmo=1)),
+            (f"demo_{bed}_slowmo.mp4", lambda p, t=traj: render.video(
+                t, p, fps=30, slowmo=1000 / 30, start_s=t.time_s[-1] / 2,
+                duration_s=DEMO_SLOWMO_WINDOW_S)),
+            (f"demo_{bed}_long_exposure.png", lambda p, t=traj: render.long_exposure(
+                t, p, exposure_s=min(2.0, float(t.time_s[-1])))),
+        ]
+        if bed == "plane":
+            jobs.append((f"demo_{bed}_xz_path.png", lambda p, t=traj: render.xz_path_figure(
+                t, p, reduced_tau_x_z=(red.tau, red.x, red.z))))
+        for name, job in jobs:
+            print(f"[demo] rendering {name} ({render.gl_backend()}) ...", flush=True)
+            job(out / name)
+            written.append(name)
+    return written
+
+
+def _print_summary(rows: dict[str, dict[str, Any]], plane: Any) -> None:
+    aw = plane.params.amplitude_m * plane.params.omega_rad_s
+    print(f"\n{'':30s} {'speed cm/s':>10s} {'speed A w':>10s} {'median hop A':>13s} "
+          f"{'max hop A':>10s} {'gait period':>12s} {'touchdown every':>16s}")
+    for name, m in rows.items():
+        cm_s = m.get("speed_cm_s", 100.0 * m["speed_a_omega"] * aw)
+        print(f"{name:30s} {cm_s:10.1f} {m['speed_a_omega']:10.3f} "
+              f"{m['median_hop_height_a']:13.2f} {m['max_hop_height_a']:10.2f} "
+              f"{m['gait_period']:12d} {m['touchdown_interval']:13d} per")
+    print("(paper, Fig. wiggle: ~30 cm/s = 0.56 A omega on poppy seeds at 5.5 V, about one "
+          "touchdown per motor period, within ~2 A)\n")
 
 
 COMMANDS: dict[str, Callable[[argparse.Namespace], int]] = {}
@@ -338,6 +436,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", type=int, default=None, help="local processes (default: cores)")
     p.set_defaults(func=cmd_sweep)
 
+
+    p = sub.add_parser("demo", help="the main job: poppy seeds at 5.5 V, rendered, vs 2D",
+                       description="Run the mechanism on poppy seeds at 5.5 V (285 Hz) for "
+                       "2 s on the plane bed (and a heightfield bed where available), write "
+                       "videos (real time and 1000 frame/s slow motion), a 2 s long-exposure "
+                       "LED photograph, the x-z path beside the reduced 2D model's, and print "
+                       "a summary (speed in cm/s and A omega, hop height, gait period).")
+    p.add_argument("--out", default=str(DEFAULT_OUT / "demo"), help="output directory")
+    p.add_argument("--duration-s", type=float, default=2.0, help="simulated time [s]")
+    p.add_argument("--seed", type=int, default=0, help="random seed")
+    p.add_argument("--no-render", action="store_true", help="simulate and compare only")
+    p.set_defaults(func=cmd_demo)
     for register in _EXTRA_PARSERS:
         register(sub)
     return parser
