@@ -75,7 +75,8 @@ class Recorder:
 
     def base_gap_m(self, pos: np.ndarray, quat: np.ndarray) -> np.ndarray:
         """Height (signed) of the base's bottom-face centre above the bed, for poses (n, 3),
-        (n, 4): the centre is pos - T/2 R e_z, R e_z = (2(xz + wy), 2(yz - wx), 1 - 2(x^2 + y^2))."""
+        (n, 4): the centre is pos - T/2 R e_z, with
+        R e_z = (2(xz + wy), 2(yz - wx), 1 - 2(x^2 + y^2))."""
         w, x, y, z = quat.T
         ez = np.stack([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)], -1)
         return height_above_bed_m(self.bed, pos - self.half_thickness_m * ez, clip=False)
