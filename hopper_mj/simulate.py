@@ -193,7 +193,7 @@ def plan(params: HopperParams, *, duration_s: float, seed: int | None = 0,
     """Validate the run options, build the model and the seeded start state."""
     duration_s = check_real("duration_s", duration_s, lo=0, lo_open=True, hi=3600)
     rate = DEFAULT_SAMPLE_HZ if sample_hz is None else check_real(
-        "sample_hz", sample_hz, lo=0, lo_open=True, hi=1.0 / params.timestep_s)
+        "sample_hz", sample_hz, lo=0, lo_open=True, hi=(1 + 1e-9) / params.timestep_s)
     if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or seed < 0):
         raise ValueError(f"seed={seed!r} must be a non-negative integer or None")
     m = hm.build_model(params) if model is None else model

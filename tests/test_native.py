@@ -1,0 +1,198 @@
+"""The native (C) suction callback against the Python reference, and threaded batches."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import textwrap
+
+import mujoco
+import numpy as np
+import pytest
+
+import hopper_mj
+from hopper_mj import aero, native
+from hopper_mj import model as hm
+from hopper_mj.batch import simulate_many
+from hopper_mj.errors import NativeCallbackUnavailable
+from hopper_mj.params import HopperParams
+from hopper_mj.simulate import run
+
+
+def _relative_difference(a, b) -> float:
+    """Max over the recorded arrays of |a - b| relative to that array's largest value."""
+    worst = 0.0
+    for name in ("pos_m", "quat", "vel_m_s", "ang_vel_rad_s", "rotor_phase_rad", "gap_m"):
+        x, y = getattr(a, name), getattr(b, name)
+        scale = np.abs(y).max()
+        if scale > 0:
+            worst = max(worst, float(np.abs(x - y).max() / scale))
+    return worst
+
+
+@pytest.mark.parametrize("kw", [dict(joint="planar"),
+                                dict(joint="planar", substrate="millet", voltage_v=3.0,
+                                     cutoff="cubic")])
+def test_native_trajectory_equals_python_reference(kw):
+    """Same law, rounding-level differences (summation order): within 1e-12 relative over
+    3000 steps (~17 motor periods with landings)."""
+    p = HopperParams(**kw)
+    a = run(p, duration_s=0.06, seed=0, native=True)
+    b = run(p, duration_s=0.06, seed=0, native=False)
+    assert a.stats["n_steps"] == 3000
+    assert 0 < _relative_difference(a, b) < 1e-12  # not the same code path, same law
+
+
+def test_free_joint_native_differs_from_python_only_by_rounding_noise():
+    """The rocking free platform amplifies rounding ~10x per 500 steps: native and Python
+    agree to 1e-12 over the first 1000 steps, and over 3000 steps differ no more than two
+    Python runs whose start differs by one ulp in one coordinate."""
+    p = HopperParams()
+    native_run = run(p, duration_s=0.06, seed=0, native=True)
+    python_run = run(p, duration_s=0.06, seed=0, native=False)
+    first = slice(0, 1000 // python_run.stats["steps_per_sample"] + 1)
+    head = [t.replace(**{k: getattr(t, k)[first] for k in
+                         ("pos_m", "quat", "vel_m_s", "ang_vel_rad_s", "rotor_phase_rad",
+                          "gap_m")}) for t in (native_run, python_run)]
+    assert _relative_difference(*head) < 1e-12
+    m = hm.build_model(p)
+    m.key_qpos[0, 2] = np.nextafter(m.key_qpos[0, 2], 1.0)  # one ulp higher start
+    nudged = run(p, duration_s=0.06, seed=0, native=False, model=m)
+    sensitivity = _relative_difference(nudged, python_run)
+    assert sensitivity > 0
+    assert _relative_difference(native_run, python_run) < 10 * sensitivity
+
+
+def test_native_wrench_matches_reference_tilted_and_moving():
+    m = hopper_mj.build_model()
+    d = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d, 0)
+    tilt = np.array([np.cos(0.05), np.sin(0.05), 0.0, 0.0])  # 0.1 rad roll
+    d.qpos[3:7] = tilt
+    d.qpos[2] = 0.0026  # lowest edge near the bed
+    d.qvel[:6] = [0.1, -0.05, -0.3, 2.0, -3.0, 1.0]
+    mujoco.mj_forward(m, d)
+    status, force, torque = native.wrench(m, d)
+    ref_force, ref_torque = aero.reference_wrench(m, d)
+    assert status == 1
+    np.testing.assert_allclose(force, ref_force, rtol=1e-13, atol=1e-18)
+    np.testing.assert_allclose(torque, ref_torque, rtol=1e-13, atol=1e-20)
+    assert np.abs(torque).max() > 0  # a tilted, rotating platform feels a torque
+
+
+def test_verify_rejects_a_law_that_disagrees():
+    m = hopper_mj.build_model()
+
+    def wrong(model, data):
+        out = aero.reference_wrench(model, data)
+        return None if out is None else (out[0] * (1 + 1e-9), out[1])
+
+    with pytest.raises(NativeCallbackUnavailable, match="disagree"):
+        native.verify(m, wrong)
+
+
+def test_verify_does_not_call_an_installed_callback():
+    m = hopper_mj.build_model()
+    calls = []
+    mujoco.set_mjcb_passive(lambda model, data: calls.append(1))
+    try:
+        native.verify(m, aero.reference_wrench)
+    finally:
+        mujoco.set_mjcb_passive(None)
+    assert not calls
+
+
+def test_batch_on_threads_is_bit_identical_to_one_by_one():
+    configs = [dict(duration_s=0.03, seed=s, phi0_rad=0.4 * s) for s in range(3)]
+    configs.append(dict(duration_s=0.03, seed=0, substrate="cornmeal", voltage_v=4.0))
+    alone = [hopper_mj.simulate(**c) for c in configs]
+    together = simulate_many(configs, nthread=2)
+    for a, b in zip(alone, together, strict=True):
+        for name in ("time_s", "qpos", "qvel", "gap_m", "normal_force_n", "takeoff_s",
+                     "touchdown_s"):
+            assert np.array_equal(getattr(a, name), getattr(b, name)), name
+    assert not np.array_equal(alone[0].qpos, alone[1].qpos)  # the runs differ
+
+
+def test_batch_groups_runs_of_different_lengths():
+    out = simulate_many([dict(duration_s=0.01), dict(duration_s=0.02)], nthread=2)
+    assert [len(t) for t in out] == [len(hopper_mj.simulate(duration_s=d)) for d in (0.01, 0.02)]
+
+
+def test_batch_bad_input():
+    with pytest.raises(ValueError, match="empty"):
+        simulate_many([])
+    with pytest.raises(ValueError, match="nthread"):
+        simulate_many([{}], nthread=0)
+    with pytest.raises(ValueError, match="configs\\[0\\]"):
+        simulate_many([3])
+    with pytest.raises(ValueError, match="unknown parameter"):
+        simulate_many([dict(colour="red")])
+
+
+def _in_subprocess(code: str, **env: str) -> subprocess.CompletedProcess:
+    import os
+
+    return subprocess.run([sys.executable, "-c", textwrap.dedent(code)], capture_output=True,
+                          text=True, env={**os.environ, **env}, timeout=300)
+
+
+def test_missing_compiler_is_a_clear_error_and_python_fallback_works(tmp_path):
+    res = _in_subprocess(
+        """
+        import warnings
+        import hopper_mj
+        from hopper_mj import native
+        from hopper_mj.errors import NativeCallbackUnavailable
+        try:
+            native.library()
+        except NativeCallbackUnavailable as exc:
+            print("ERROR:", exc)
+        with warnings.catch_warnings(record=True) as w:
+            warnings.simplefilter("always")
+            t = hopper_mj.simulate(duration_s=0.005)
+        print("FALLBACK:", len(t), [str(x.message) for x in w])
+        """,
+        CC="/nonexistent/cc", HOPPER_MJ_CACHE=str(tmp_path / "cache"),
+    )
+    assert res.returncode == 0, res.stderr
+    assert "ERROR: no C compiler ('/nonexistent/cc')" in res.stdout
+    assert "apt-get install gcc" in res.stdout
+    assert "FALLBACK: 51" in res.stdout and "Python suction callback" in res.stdout
+
+
+def test_library_built_for_another_mujoco_is_refused(tmp_path):
+    res = _in_subprocess(
+        """
+        import mujoco
+        from hopper_mj import native
+        from hopper_mj.errors import NativeCallbackUnavailable
+        native.build()
+        real = mujoco.mj_version()
+        mujoco.mj_version = lambda: real + 1  # as if mujoco had been upgraded under it
+        native.library_path = lambda: native.cache_dir() / "stale.so"
+        import shutil, glob
+        shutil.copy(glob.glob(str(native.cache_dir() / "hopper_aero_mj*.so"))[0],
+                    native.cache_dir() / "stale.so")
+        try:
+            native.library()
+        except NativeCallbackUnavailable as exc:
+            print("ERROR:", exc)
+        """,
+        HOPPER_MJ_CACHE=str(tmp_path / "cache"),
+    )
+    assert res.returncode == 0, res.stderr
+    assert "built against MuJoCo headers" in res.stdout and "rebuild" in res.stdout
+
+
+def test_installed_native_true_raises_when_unavailable(monkeypatch):
+    def unavailable():
+        raise NativeCallbackUnavailable("no library here")
+
+    monkeypatch.setattr(native, "passive_pointer", unavailable)
+    m = hopper_mj.build_model()
+    with pytest.raises(NativeCallbackUnavailable, match="no library here"):
+        with aero.installed(m, native=True):
+            pass
+    with aero.installed(m, native=False):
+        assert aero.active_kind() == "python"
