@@ -9,7 +9,8 @@ with c the cutoff law of :func:`reduced.params.suction_cutoff`, and at z = 0 wit
 plastic impact z' -> 0 plus the friction rule Eq. (du) (:func:`impact_friction`).
 
 ``method="paper"`` is the paper's first-order finite-difference scheme (d tau = 0.01), written
-once, vectorised over any number of parameter points (:func:`paper_kernel`), so that a single
+once, vectorised over any number of parameter points (:func:`paper_kernel`, the numpy
+reference, and its compiled twin in :mod:`reduced.ckernel`, used by default), so that a single
 run and a sweep execute the same arithmetic. ``method="events"`` locates touchdowns as roots
 of z(tau) = 0, holds z = 0 in contact with continuous Coulomb friction (normal force from the
 compressive acceleration, the continuum limit of Eq. du) and lifts off when the net vertical
@@ -27,6 +28,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
+from reduced import ckernel as _ckernel
 from reduced import metrics as _metrics
 from reduced.params import ReducedParams, _cutoff_into, cutoff_scale
 from reduced.validate import check_choice, check_real
@@ -233,11 +235,17 @@ def events_from_contact(tau: np.ndarray, contact: np.ndarray) -> tuple[np.ndarra
     return tau[1:][prev & ~cur], tau[1:][~prev & cur]
 
 
-def _simulate_paper(p: ReducedParams, periods: float, dtau: float, position_update: str
-                    ) -> Trajectory:
+def _simulate_paper(p: ReducedParams, periods: float, dtau: float, position_update: str,
+                    backend: str = "auto") -> Trajectory:
+    check_choice("position_update", position_update, POSITION_UPDATES)
     n = n_steps_for(periods, dtau)
-    rec = FullRecorder(1, n)
-    paper_kernel(Batch.of([p]), n, dtau, position_update, rec)
+    if _ckernel.resolve_backend(backend) == "c":
+        rec = _ckernel.run(Batch.of([p]), n, dtau, position_update, trajectory=True,
+                           threads=1)
+        rec.contact = rec.contact.astype(bool)
+    else:
+        rec = FullRecorder(1, n)
+        paper_kernel(Batch.of([p]), n, dtau, position_update, rec)
     tau = tau_grid(n, dtau)
     takeoffs, touchdowns = events_from_contact(tau, rec.contact[0])
     return Trajectory(p, "paper", dtau, position_update, tau, rec.x[0], rec.z[0], rec.vx[0],
@@ -435,13 +443,15 @@ def _slide_eval(sol: Callable[[np.ndarray], np.ndarray]) -> Callable[[np.ndarray
 def simulate(params: ReducedParams | None = None, periods: float = 25.0,
              dtau: float = DTAU_PAPER, method: str = "paper", *,
              position_update: str = "new", rtol: float = EVENTS_RTOL,
-             atol: float = EVENTS_ATOL) -> Trajectory:
+             atol: float = EVENTS_ATOL, backend: str = "auto") -> Trajectory:
     """Integrate the reduced model (Sec. 4) for ``periods`` motor periods from x = 0.
 
     method="paper": the paper's first-order scheme with step ``dtau`` (default 0.01) and
     the contact rule Eq. (du); ``position_update`` "new" (semi-implicit, default) or "old"
-    (explicit Euler). method="events": the event-located reference integrator (DOP853 with
-    ``rtol``/``atol`` in flight); ``dtau`` is then only the output sampling step.
+    (explicit Euler); ``backend`` "auto" (the compiled kernel if it builds, else numpy with
+    a one-time warning), "c" or "numpy" (:mod:`reduced.ckernel`; same results to rounding).
+    method="events": the event-located reference integrator (DOP853 with ``rtol``/``atol``
+    in flight); ``dtau`` is then only the output sampling step.
     """
     p = ReducedParams() if params is None else params
     if not isinstance(p, ReducedParams):
@@ -450,7 +460,7 @@ def simulate(params: ReducedParams | None = None, periods: float = 25.0,
     check_real("periods", periods, lo=0.0, lo_open=True)
     check_real("dtau", dtau, lo=0.0, hi=1.0, lo_open=True)
     if method == "paper":
-        return _simulate_paper(p, periods, dtau, position_update)
+        return _simulate_paper(p, periods, dtau, position_update, backend)
     check_real("rtol", rtol, lo=0.0, lo_open=True)
     check_real("atol", atol, lo=0.0, lo_open=True)
     return _simulate_events(p, periods, dtau, rtol, atol)

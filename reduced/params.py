@@ -6,6 +6,7 @@ velocity in A omega, acceleration in A omega^2 (Sec. 4).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import asdict, dataclass
 
@@ -124,7 +125,7 @@ class ReducedParams:
 
     def replace(self, **changes: object) -> ReducedParams:
         """A copy with some fields changed (validated again)."""
-        return ReducedParams(**{**asdict(self), **changes})
+        return dataclasses.replace(self, **changes)
 
     def to_dict(self) -> dict[str, float | str]:
         return asdict(self)

@@ -1,9 +1,12 @@
-"""Vectorised parameter sweeps of the paper scheme: every point stepped at once with numpy.
+"""Parameter sweeps of the paper scheme: every point stepped at once.
 
-The sweep runs :func:`reduced.integrate.paper_kernel` (the very kernel of a single
-``simulate(method="paper")``) over all points, and accumulates the metrics on the fly with
-the building blocks of :mod:`reduced.metrics`, so a sweep point equals the per-point
-``simulate(...).metrics()`` to rounding of the speed sum (tested to 1e-12).
+The sweep runs the kernel of a single ``simulate(method="paper")`` over all points: the
+compiled one (:mod:`reduced.ckernel`) by default, else the numpy reference
+:func:`reduced.integrate.paper_kernel`, and accumulates the metrics on the fly (inside the C
+loop, or with :class:`_MetricsRecorder`) for :func:`finish_metrics`, which turns either
+record into the metrics with the building blocks of :mod:`reduced.metrics`. A sweep point
+equals the per-point ``simulate(...).metrics()`` to rounding of the speed sum (tested to
+1e-12).
 """
 
 from __future__ import annotations
@@ -14,6 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from reduced import ckernel
 from reduced import metrics as M
 from reduced.integrate import (
     DTAU_PAPER,
@@ -23,7 +27,7 @@ from reduced.integrate import (
     tau_grid,
 )
 from reduced.params import ReducedParams
-from reduced.validate import check_real
+from reduced.validate import check_int, check_real
 
 METRIC_NAMES: tuple[str, ...] = (
     "speed_a_omega", "median_hop_height_a", "max_hop_height_a", "n_flights",
@@ -53,33 +57,68 @@ def _padded(rows: np.ndarray, values: np.ndarray, n_rows: int) -> np.ndarray:
     return out
 
 
-class _MetricsRecorder:
-    """Accumulates, step by step, what :func:`reduced.metrics.trajectory_metrics` needs."""
+@dataclass
+class _MetricsPlan:
+    """What the metrics need recorded, for one batch: the speed weights and, per point, the
+    strobe steps j (the states at j and j + 1 bracket each strobe time) with their weights."""
 
-    def __init__(self, batch: Batch, n_steps: int, dtau: float, transient_tau: float):
-        n = len(batch)
-        self.tau = tau_grid(n_steps, dtau)
-        self.transient_tau = transient_tau
-        self.w = M.speed_weights(self.tau, transient_tau)
-        self.late = self.tau > transient_tau
+    tau: np.ndarray
+    transient_tau: float
+    w: np.ndarray
+    late: np.ndarray
+    strobe_step: np.ndarray  # (N, S) int, -1 padded
+    strobe_weight: np.ndarray  # (N, S), NaN padded
+
+    @classmethod
+    def of(cls, batch: Batch, n_steps: int, dtau: float, transient_tau: float) -> _MetricsPlan:
+        tau = tau_grid(n_steps, dtau)
+        tau_end = float(tau[-1])
+        start = M.gait_window_start(tau_end, transient_tau)
+        phases, row = np.unique(batch.phi0, return_inverse=True)  # the times depend on phi0
+        times = [M.strobe_times(tau_end, phi0=float(ph), transient_tau=start) for ph in phases]
+        s_max = max((t.size for t in times), default=0)
+        step_u = np.full((phases.size, s_max), -1, dtype=np.int64)
+        weight_u = np.full((phases.size, s_max), np.nan)
+        for u, t in enumerate(times):
+            step_u[u, : t.size], weight_u[u, : t.size] = M.grid_index_weight(tau, t)
+        step, weight = step_u[row.ravel()], weight_u[row.ravel()]
+        return cls(tau, transient_tau, M.speed_weights(tau, transient_tau), tau > transient_tau,
+                   step, weight)
+
+
+@dataclass
+class _Recorded:
+    """What a run recorded for the metrics, from either backend: the contact state at tau 0,
+    the speed sum, the contact transitions (flat: step of the first sample of the new phase,
+    point, new state, max z of the phase it ends) and the strobe states (N, S, 3) at j, j + 1."""
+
+    initial: np.ndarray
+    speed: np.ndarray
+    step: np.ndarray
+    idx: np.ndarray
+    down: np.ndarray
+    apex: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+
+
+class _MetricsRecorder:
+    """Accumulates, step by step, what :func:`reduced.metrics.trajectory_metrics` needs
+    (the numpy backend; the C kernel records the same inside its loop)."""
+
+    def __init__(self, plan: _MetricsPlan):
+        self.plan = plan
+        n, s_max = plan.strobe_step.shape
+        self.w = plan.w
         self.speed = np.zeros(n)
         self.tmp = np.zeros(n)
         self.zmax = np.zeros(n)
         self.events: list[tuple[int, np.ndarray, np.ndarray, np.ndarray]] = []
-        # strobe samples: point i needs the states at steps j and j + 1 of each strobe time
-        tau_end = float(self.tau[-1])
-        start = M.gait_window_start(tau_end, transient_tau)
-        times = [M.strobe_times(tau_end, phi0=float(ph), transient_tau=start)
-                 for ph in batch.phi0]
-        s_max = max((t.size for t in times), default=0)
         self.lo = np.full((n, s_max, 3), np.nan)
         self.hi = np.full((n, s_max, 3), np.nan)
-        self.weight = np.full((n, s_max), np.nan)
         need: dict[int, list[tuple[int, int, int]]] = {}
-        for i, t in enumerate(times):
-            j, w = M.grid_index_weight(self.tau, t)
-            self.weight[i, : t.size] = w
-            for slot, jj in enumerate(j):
+        for i, row in enumerate(plan.strobe_step):
+            for slot, jj in enumerate(row[row >= 0]):
                 need.setdefault(int(jj), []).append((i, slot, 0))
                 need.setdefault(int(jj) + 1, []).append((i, slot, 1))
         self.need = {k: tuple(np.array(c) for c in zip(*v, strict=True)) for k, v in need.items()}
@@ -111,61 +150,88 @@ class _MetricsRecorder:
             self.lo[pts[lo], slots[lo]] = state[lo]
             self.hi[pts[hi], slots[hi]] = state[hi]
 
-    def _late_contact_samples(self, step: np.ndarray, idx: np.ndarray, down: np.ndarray
-                              ) -> np.ndarray:
-        """Per point, the number of samples after the transient spent in contact."""
-        n_pts, t_len = self.initial.size, self.tau.size
-        first_late = int(np.argmax(self.late)) if self.late.any() else t_len
-        order = np.lexsort((step, idx))
-        step, idx, down = step[order], idx[order], down[order]
-        nxt = np.full(step.size, t_len)
-        same = idx[1:] == idx[:-1]
-        nxt[:-1][same] = step[1:][same]
-        span = np.maximum(nxt - np.maximum(step, first_late), 0) * down
-        count = np.bincount(idx, weights=span, minlength=n_pts)
-        first = np.full(n_pts, t_len)
-        first[idx[::-1]] = step[::-1]  # first event of each point
-        count += np.maximum(first - first_late, 0) * self.initial
-        return count
-
-    def finish(self, batch: Batch, strobe_tol: float) -> dict[str, np.ndarray]:
-        n = len(batch)
+    def recorded(self) -> _Recorded:
         if self.events:
             step = np.concatenate([np.full(e[1].size, e[0]) for e in self.events])
             idx, down, apex = (np.concatenate(c) for c in list(zip(*self.events, strict=True))[1:])
         else:
             step, idx = np.zeros(0, dtype=int), np.zeros(0, dtype=int)
             down, apex = np.zeros(0, dtype=bool), np.zeros(0)
-        order = np.lexsort((step, idx))  # per point, in time
-        step, idx, down, apex = step[order], idx[order], down[order], apex[order]
-        t_ev = self.tau[step]
-        late = t_ev > self.transient_tau
-        # the flight a touchdown ends began at the point's previous event, if a lift-off
-        prev_to = np.zeros(step.size, dtype=bool)
-        prev_to[1:] = (idx[1:] == idx[:-1]) & ~down[:-1]
-        start = np.full(step.size, -np.inf)
-        start[1:] = t_ev[:-1]
-        to_rows = ~down & late
-        takeoffs = _padded(idx[to_rows], t_ev[to_rows], n)
-        flights = down & prev_to & (start > self.transient_tau)  # completed, begun late
-        apexes = _padded(idx[flights], apex[flights], n)
-        td_rows = down & late
-        touchdown_phase = M.motor_phase(t_ev[td_rows], batch.phi0[idx[td_rows]])
-        med, mx = M.hop_height_stats(apexes)
-        samples = M.lerp(self.lo, self.hi, self.weight[..., None])
-        n_late = int(np.count_nonzero(self.late))
-        return {
-            "speed_a_omega": self.speed,
-            "median_hop_height_a": med,
-            "max_hop_height_a": mx,
-            "n_flights": np.count_nonzero(np.isfinite(takeoffs), axis=-1),
-            "touchdown_interval": M.touchdown_interval(takeoffs),
-            "gait_period": M.gait_period(samples, strobe_tol),
-            "contact_fraction": (self._late_contact_samples(step, idx, down) / n_late
-                                 if n_late else np.full(n, np.nan)),
-            "liftoff_phase_rad": M.liftoff_phase(takeoffs, batch.phi0),
-            "touchdown_phase_rad": _padded(idx[td_rows], touchdown_phase, n),
-        }
+        return _Recorded(self.initial, self.speed, step, idx, down, apex, self.lo, self.hi)
+
+    def finish(self, batch: Batch, strobe_tol: float) -> dict[str, np.ndarray]:
+        return finish_metrics(self.plan, self.recorded(), batch, strobe_tol)
+
+
+def _late_contact_samples(plan: _MetricsPlan, rec: _Recorded, step: np.ndarray,
+                          idx: np.ndarray, down: np.ndarray) -> np.ndarray:
+    """Per point, the number of samples after the transient spent in contact."""
+    n_pts, t_len = rec.initial.size, plan.tau.size
+    first_late = int(np.argmax(plan.late)) if plan.late.any() else t_len
+    order = np.lexsort((step, idx))
+    step, idx, down = step[order], idx[order], down[order]
+    nxt = np.full(step.size, t_len)
+    same = idx[1:] == idx[:-1]
+    nxt[:-1][same] = step[1:][same]
+    span = np.maximum(nxt - np.maximum(step, first_late), 0) * down
+    count = np.bincount(idx, weights=span, minlength=n_pts)
+    first = np.full(n_pts, t_len)
+    first[idx[::-1]] = step[::-1]  # first event of each point
+    count += np.maximum(first - first_late, 0) * rec.initial
+    return count
+
+
+def finish_metrics(plan: _MetricsPlan, rec: _Recorded, batch: Batch, strobe_tol: float
+                   ) -> dict[str, np.ndarray]:
+    """The metrics of every point from what was recorded (the one place, both backends)."""
+    n = len(batch)
+    order = np.lexsort((rec.step, rec.idx))  # per point, in time
+    step, idx = rec.step[order].astype(np.int64), rec.idx[order].astype(np.int64)
+    down, apex = rec.down[order].astype(bool), rec.apex[order]
+    t_ev = plan.tau[step]
+    late = t_ev > plan.transient_tau
+    # the flight a touchdown ends began at the point's previous event, if a lift-off
+    prev_to = np.zeros(step.size, dtype=bool)
+    prev_to[1:] = (idx[1:] == idx[:-1]) & ~down[:-1]
+    start = np.full(step.size, -np.inf)
+    start[1:] = t_ev[:-1]
+    to_rows = ~down & late
+    takeoffs = _padded(idx[to_rows], t_ev[to_rows], n)
+    flights = down & prev_to & (start > plan.transient_tau)  # completed, begun late
+    apexes = _padded(idx[flights], apex[flights], n)
+    td_rows = down & late
+    touchdown_phase = M.motor_phase(t_ev[td_rows], batch.phi0[idx[td_rows]])
+    med, mx = M.hop_height_stats(apexes)
+    samples = M.lerp(rec.lo, rec.hi, plan.strobe_weight[..., None])
+    n_late = int(np.count_nonzero(plan.late))
+    return {
+        "speed_a_omega": rec.speed,
+        "median_hop_height_a": med,
+        "max_hop_height_a": mx,
+        "n_flights": np.count_nonzero(np.isfinite(takeoffs), axis=-1),
+        "touchdown_interval": M.touchdown_interval(takeoffs),
+        "gait_period": M.gait_period(samples, strobe_tol),
+        "contact_fraction": (_late_contact_samples(plan, rec, step, idx, down) / n_late
+                             if n_late else np.full(n, np.nan)),
+        "liftoff_phase_rad": M.liftoff_phase(takeoffs, batch.phi0),
+        "touchdown_phase_rad": _padded(idx[td_rows], touchdown_phase, n),
+    }
+
+
+def _record_numpy(batch: Batch, plan: _MetricsPlan, n_steps: int, dtau: float,
+                  position_update: str) -> _Recorded:
+    rec = _MetricsRecorder(plan)
+    paper_kernel(batch, n_steps, dtau, position_update, rec)
+    return rec.recorded()
+
+
+def _record_c(batch: Batch, plan: _MetricsPlan, n_steps: int, dtau: float,
+              position_update: str, threads: int | None) -> _Recorded:
+    out = ckernel.run(batch, n_steps, dtau, position_update, weights=plan.w,
+                      strobe_step=plan.strobe_step, threads=threads)
+    initial = (batch.z0 <= 0.0) & (batch.vz0 <= 0.0)
+    return _Recorded(initial, out.speed, out.ev_step, out.ev_idx, out.ev_contact, out.ev_zmax,
+                     out.strobe_lo, out.strobe_hi)
 
 
 @dataclass(frozen=True)
@@ -182,6 +248,7 @@ class SweepResult:
     dtau: float
     position_update: str
     metrics: dict[str, np.ndarray] = field(repr=False)
+    backend: str = "numpy"
 
     def __getitem__(self, name: str) -> np.ndarray:
         return self.metrics[name]
@@ -195,12 +262,16 @@ class SweepResult:
 def sweep(points: Iterable[ReducedParams] | Mapping[str, Sequence[float]],
           periods: float = 25.0, dtau: float = DTAU_PAPER, *, position_update: str = "new",
           base: ReducedParams | None = None, transient_tau: float = M.TRANSIENT_TAU,
-          strobe_tol: float | None = None) -> SweepResult:
+          strobe_tol: float | None = None, backend: str = "auto",
+          threads: int | None = None) -> SweepResult:
     """Run the paper scheme for many parameter points at once and return their metrics.
 
     ``points`` is a list of ReducedParams, or a mapping name -> values whose Cartesian
     product (over ``base``) is the grid, e.g. ``sweep({"gamma": g, "alpha_z": a})``.
-    Points with different cutoff laws run as separate batches.
+    Points with different cutoff laws run as separate batches. ``backend``: "auto" (the
+    compiled kernel if it builds, else numpy with a one-time warning), "c" or "numpy"
+    (:mod:`reduced.ckernel`); ``threads`` (C only, default: the CPUs available) never
+    changes the results.
     """
     check_real("periods", periods, lo=0.0, lo_open=True)
     check_real("dtau", dtau, lo=0.0, hi=1.0, lo_open=True)
@@ -215,14 +286,18 @@ def sweep(points: Iterable[ReducedParams] | Mapping[str, Sequence[float]],
         if not isinstance(p, ReducedParams):
             raise ValueError(f"points contains {p!r}, not a ReducedParams")
     tol = M.STROBE_TOL if strobe_tol is None else float(strobe_tol)
+    if threads is not None:
+        check_int("threads", threads, lo=1)
+    use_c = ckernel.resolve_backend(backend) == "c"
     n_steps = n_steps_for(periods, dtau)
     out: dict[str, np.ndarray] = {}
     for law in sorted({p.cutoff for p in pts}):
         rows = np.array([i for i, p in enumerate(pts) if p.cutoff == law])
         batch = Batch.of([pts[i] for i in rows])
-        rec = _MetricsRecorder(batch, n_steps, dtau, transient_tau)
-        paper_kernel(batch, n_steps, dtau, position_update, rec)
-        for k, v in rec.finish(batch, tol).items():
+        plan = _MetricsPlan.of(batch, n_steps, dtau, transient_tau)
+        rec = (_record_c(batch, plan, n_steps, dtau, position_update, threads) if use_c
+               else _record_numpy(batch, plan, n_steps, dtau, position_update))
+        for k, v in finish_metrics(plan, rec, batch, tol).items():
             if k not in out:
                 out[k] = np.full((len(pts), *v.shape[1:]), np.nan)
             elif v.shape[1:] != out[k].shape[1:]:  # widen a padded axis
@@ -234,4 +309,5 @@ def sweep(points: Iterable[ReducedParams] | Mapping[str, Sequence[float]],
     for k in ("n_flights", "touchdown_interval", "gait_period"):
         out[k] = out[k].astype(int)
     shaped = {k: v.reshape(*shape, *v.shape[1:]) for k, v in out.items()}
-    return SweepResult(pts, shape, float(periods), float(dtau), position_update, shaped)
+    return SweepResult(pts, shape, float(periods), float(dtau), position_update, shaped,
+                       "c" if use_c else "numpy")
