@@ -228,7 +228,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         fixed = {"periods": args.periods}
     else:
         allowed = list(SIMULATE_KEYS)
-        fn = sweep.mujoco_point
+        fn = sweep.mujoco_batch  # threads through mujoco.rollout (hopper_mj.batch)
         fixed = {}
     for key in axes:
         if key not in allowed:

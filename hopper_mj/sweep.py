@@ -97,15 +97,53 @@ class SweepResult:
         return [row.get(name) for row in self.rows]
 
 
-def _evaluate(fn_name: str, point: dict[str, Any]) -> dict[str, Any]:
-    """Run one point in a worker; errors are returned as data, never lost."""
-    try:
-        result = resolve_function(fn_name)(**point)
-    except Exception as exc:  # noqa: BLE001 - a failed point is recorded, the sweep goes on
-        return {"error": f"{type(exc).__name__}: {exc}"}
+def batched(fn: Callable[..., Any]) -> Callable[..., Any]:
+    """Mark a point function as taking a list of points and returning a list of results
+    (e.g. :func:`mujoco_batch`, which runs them on threads); :func:`run_sweep` then hands
+    it ``batch_size`` points at a time."""
+    fn.batched = True  # type: ignore[attr-defined]
+    return fn
+
+
+def _as_result(fn_name: str, result: Any) -> dict[str, Any]:
     if not isinstance(result, Mapping):
         return {"error": f"TypeError: {fn_name} returned {type(result).__name__}, not a dict"}
     return dict(result)
+
+
+def _error(exc: Exception) -> dict[str, Any]:
+    return {"error": f"{type(exc).__name__}: {exc}"}
+
+
+def _evaluate(fn_name: str, points: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Run a unit of points in a worker; errors are returned as data, never lost. A batched
+    function gets the whole list; if it raises, its points are retried one by one so one
+    bad point cannot sink the others."""
+    fn = resolve_function(fn_name)
+    if getattr(fn, "batched", False):
+        try:
+            results = list(fn(points))
+            if len(results) != len(points):
+                raise ValueError(f"{fn_name} returned {len(results)} results for "
+                                 f"{len(points)} points")
+            return [_as_result(fn_name, r) for r in results]
+        except Exception:  # noqa: BLE001 - fall back to single points to isolate errors
+            if len(points) == 1:
+                raise
+        out = []
+        for point in points:
+            try:
+                out.extend(_evaluate(fn_name, [point]))
+            except Exception as exc:  # noqa: BLE001
+                out.append(_error(exc))
+        return out
+    out = []
+    for point in points:
+        try:
+            out.append(_as_result(fn_name, fn(**point)))
+        except Exception as exc:  # noqa: BLE001 - a failed point is recorded, the sweep goes on
+            out.append(_error(exc))
+    return out
 
 
 def _flat(value: Any) -> Any:
@@ -141,14 +179,17 @@ def run_sweep(
     max_workers: int | None = None,
     progress: bool = True,
     description: str = "sweep",
+    batch_size: int = 8,
 ) -> SweepResult:
     """Evaluate ``fn(**point)`` for every point, storing each result as it finishes.
 
     ``fn`` must be a module-level function (it is imported by name in the workers).
     Points already in ``store`` are reused, not recomputed. With ``executor=None`` a local
     ``ProcessPoolExecutor(max_workers)`` is used (``max_workers=1`` runs in this process,
-    which is what tests and debuggers want). On KeyboardInterrupt pending points are
-    cancelled, everything finished so far is on disk, and the interrupt propagates.
+    which is what tests and debuggers want). A :func:`batched` function gets
+    ``batch_size`` points per call and, with no executor given, runs in this process (it
+    threads by itself). On KeyboardInterrupt pending points are cancelled, everything
+    finished so far is on disk, and the interrupt propagates.
     """
     fn_name = function_name(fn)
     if "<locals>" in fn_name or fn.__name__ == "<lambda>":
@@ -186,19 +227,27 @@ def run_sweep(
         if bar is not None:
             bar.update(1)
 
+    is_batched = getattr(fn, "batched", False)
+    size = max(1, int(batch_size)) if is_batched else 1
+    units = [todo[i : i + size] for i in range(0, len(todo), size)]
+
+    def store_unit(unit: list[tuple[str, dict[str, Any]]], out: list[dict[str, Any]]) -> None:
+        for (key, point), result in zip(unit, out, strict=True):
+            store_result(key, point, result)
+
+    in_process = executor is None and (is_batched or (max_workers or _default_workers()) == 1)
     try:
-        if executor is None and (max_workers or _default_workers()) == 1:
-            for key, point in todo:
-                store_result(key, point, _evaluate(fn_name, point))
+        if in_process:
+            for unit in units:
+                store_unit(unit, _evaluate(fn_name, [p for _, p in unit]))
         else:
             own = executor is None
             pool = executor or ProcessPoolExecutor(max_workers=max_workers or _default_workers())
-            futures: dict[Future[dict[str, Any]], tuple[str, dict[str, Any]]] = {}
+            futures: dict[Future[list[dict[str, Any]]], list[tuple[str, dict[str, Any]]]] = {}
             try:
-                futures = {pool.submit(_evaluate, fn_name, p): (k, p) for k, p in todo}
+                futures = {pool.submit(_evaluate, fn_name, [p for _, p in u]): u for u in units}
                 for fut in as_completed(futures):
-                    key, point = futures[fut]
-                    store_result(key, point, fut.result())
+                    store_unit(futures[fut], fut.result())
             except BaseException:
                 for fut in futures:
                     fut.cancel()
@@ -258,7 +307,19 @@ def mujoco_point(**kwargs: Any) -> dict[str, Any]:
     phases (mod 2 pi, motor phase) after the first half of the run."""
     import hopper_mj
 
-    traj = hopper_mj.simulate(**kwargs)
+    return _mujoco_result(hopper_mj.simulate(**kwargs))
+
+
+@batched
+def mujoco_batch(points: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """:func:`mujoco_point` for many points at once, on threads
+    (:func:`hopper_mj.batch.simulate_many`); the results are bit-identical."""
+    from hopper_mj.batch import simulate_many
+
+    return [_mujoco_result(t) for t in simulate_many(points)]
+
+
+def _mujoco_result(traj: Any) -> dict[str, Any]:
     out = dict(traj.metrics())
     omega = 2 * math.pi * traj.params.resolved_frequency_hz
     out["touchdown_phases_rad"] = _phases(omega * traj.touchdown_s, traj.params.phi0_rad,

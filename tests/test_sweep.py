@@ -25,6 +25,14 @@ POINT_MODULE = textwrap.dedent(
         if a < 0:
             raise ValueError(f"a={a} is negative")
         return {"square": a * a + b, "pid": os.getpid()}
+    from hopper_mj.sweep import batched
+    BATCHES = []
+    @batched
+    def squares(points):
+        BATCHES.append(len(points))
+        if any(p["a"] < 0 for p in points):
+            raise ValueError("a negative point in the batch")
+        return [{"square": p["a"] ** 2} for p in points]
     def interrupt_at(a):
         if a == 3:
             raise KeyboardInterrupt
@@ -148,3 +156,22 @@ def test_point_key_depends_on_function_and_values():
     assert point_key("m:f", {"a": 1}) == point_key("m:f", {"a": 1})
     assert point_key("m:f", {"a": 1}) != point_key("m:g", {"a": 1})
     assert point_key("m:f", {"a": 1}) != point_key("m:f", {"a": 1.5})
+
+
+def test_batched_function_gets_groups_and_one_bad_point_is_isolated(pointmod, tmp_path):
+    pts = grid(a=[1, 2, 3, -4, 5])
+    res = run_sweep(pointmod.squares, pts, tmp_path / "s", batch_size=2, progress=False)
+    assert pointmod.BATCHES[:3] == [2, 2, 1]  # then the failed pair, retried one by one
+    assert res.column("square")[:3] == [1, 4, 9] and res.rows[4]["square"] == 25
+    assert "negative" in res.rows[3]["error"] and res.failed == 1
+    again = run_sweep(pointmod.squares, pts, tmp_path / "s", batch_size=2, progress=False)
+    assert (again.computed, again.reused) == (0, 5)
+
+
+def test_mujoco_batch_equals_mujoco_point(tmp_path):
+    from hopper_mj.sweep import mujoco_batch, mujoco_point
+
+    pts = [dict(duration_s=0.05, seed=s) for s in (0, 1)]
+    together = mujoco_batch(pts)
+    assert json.dumps(together) == json.dumps([mujoco_point(**p) for p in pts])  # NaN-safe
+    assert together[0]["speed_a_omega"] > 0 and together[0] != together[1]
