@@ -1,27 +1,31 @@
 """Time a 100 x 100 (Gamma, alpha_z) grid of 25-period paper-scheme runs (d tau = 0.01).
 
-Compares the vectorised sweep with a plain per-step Python loop of the same scheme (floats
-and the math module) on a sample of the same points, prints both timings, the
-per-trajectory ratio, and checks that both give the same speeds. Prints, never fails on time.
+Times the sweep with the compiled kernel (backend "c", threads = the CPUs available) and with
+the numpy kernel, and a plain per-step Python loop of the same scheme (floats and the math
+module, the kernel's operation order) on a sample of the same points; prints the timings
+(medians over --repeat runs), the ratios (C per trajectory vs the plain loop, C vs numpy)
+and checks that all give the same answers. Prints, never fails on time.
 
-    .venv/bin/python benchmarks/bench_reduced_grid.py [--sample 20]
+    .venv/bin/python benchmarks/bench_reduced_grid.py [--sample 20] [--repeat 3]
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import statistics
 import time
 
 import numpy as np
 
-from reduced import ReducedParams, sweep
+from reduced import ReducedParams, ckernel, sweep
 from reduced.integrate import n_steps_for, tau_grid
 from reduced.metrics import speed_weights
 
 
 def plain_loop_speed(p: ReducedParams, periods: float, dtau: float) -> float:
-    """The paper scheme (semi-implicit, exp cutoff), one point, plain Python floats."""
+    """The paper scheme (semi-implicit, exp cutoff), one point, plain Python floats, in the
+    operation order of the kernels."""
     n = n_steps_for(periods, dtau)
     tau = tau_grid(n, dtau)
     w = speed_weights(tau)
@@ -30,8 +34,8 @@ def plain_loop_speed(p: ReducedParams, periods: float, dtau: float) -> float:
     g, k, speed = -1.0 / p.gamma, -1.0 / p.h_m, w[0] * x
     for i in range(n):
         c = math.exp(z * k)
-        vz += dtau * (g - p.alpha_z * vz * c + cos_t[i])
-        vx += dtau * (sin_t[i] - p.alpha_x * vx * c)
+        vz += (g - vz * c * p.alpha_z + cos_t[i]) * dtau
+        vx += (sin_t[i] - vx * c * p.alpha_x) * dtau
         z += vz * dtau
         x += vx * dtau
         if z <= 0.0:
@@ -44,31 +48,58 @@ def plain_loop_speed(p: ReducedParams, periods: float, dtau: float) -> float:
     return speed
 
 
+def timed(fn, repeat: int) -> tuple[float, list[float], object]:  # noqa: ANN001
+    times, out = [], None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times), times, out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sample", type=int, default=20, help="points timed with the plain loop")
     ap.add_argument("--n", type=int, default=100, help="grid side")
+    ap.add_argument("--repeat", type=int, default=3, help="runs of each grid (median)")
     args = ap.parse_args()
-    gammas = np.linspace(2.0, 100.0, args.n)
-    alphas = np.linspace(0.0, 6.0, args.n)
-    t0 = time.perf_counter()
-    res = sweep({"gamma": gammas, "alpha_z": alphas}, periods=25, dtau=0.01)
-    t_grid = time.perf_counter() - t0
-    n_pts = res["speed_a_omega"].size
+    grid = {"gamma": np.linspace(2.0, 100.0, args.n), "alpha_z": np.linspace(0.0, 6.0, args.n)}
+    sweep({"gamma": [50.0]}, periods=1, backend="c")  # build / load the kernel first
+    t_c, all_c, res_c = timed(lambda: sweep(grid, periods=25, dtau=0.01, backend="c"),
+                              args.repeat)
+    t_np, all_np, res_np = timed(lambda: sweep(grid, periods=25, dtau=0.01, backend="numpy"),
+                                 args.repeat)
+    n_pts = res_c["speed_a_omega"].size
     rng = np.random.default_rng(0)
     pick = rng.choice(n_pts, size=min(args.sample, n_pts), replace=False)
-    t0 = time.perf_counter()
-    plain = [plain_loop_speed(res.points[i], 25, 0.01) for i in pick]
-    t_plain = (time.perf_counter() - t0) / len(pick)
-    fast = res["speed_a_omega"].ravel()[pick]
-    diff = float(np.max(np.abs(np.array(plain) - fast)))
-    per_traj = t_grid / n_pts
-    print(f"grid {args.n} x {args.n} = {n_pts} trajectories, 25 periods, d tau 0.01")
-    print(f"vectorised sweep : {t_grid:.3f} s total, {1e3 * per_traj:.3f} ms / trajectory")
-    print(f"plain Python loop: {1e3 * t_plain:.1f} ms / trajectory ({len(pick)} sampled)")
-    print(f"per-trajectory ratio: {t_plain / per_traj:.0f}x")
-    print(f"max |speed difference| over the sample: {diff:.2e} A omega "
-          f"({'same answers' if diff < 1e-9 else 'DIFFERENT'})")
+    t_plain = []
+    plain = []
+    for i in pick:
+        t0 = time.perf_counter()
+        plain.append(plain_loop_speed(res_c.points[i], 25, 0.01))
+        t_plain.append(time.perf_counter() - t0)
+    t_loop = statistics.median(t_plain)
+    c_speed = res_c["speed_a_omega"].ravel()
+    d_plain = float(np.max(np.abs(np.array(plain) - c_speed[pick])))
+    d_np = float(np.max(np.abs(res_np["speed_a_omega"].ravel() - c_speed)))
+    same_discrete = all(np.array_equal(res_c[k], res_np[k])
+                        for k in ("gait_period", "touchdown_interval", "n_flights"))
+    per_c, per_np = t_c / n_pts, t_np / n_pts
+    print(f"grid {args.n} x {args.n} = {n_pts} trajectories, 25 periods, d tau 0.01; "
+          f"C kernel: {ckernel.default_threads()} threads, "
+          f"{'AVX2' if ckernel.has_avx2() else 'scalar'} path")
+    print(f"C kernel sweep    : {t_c:.3f} s ({', '.join(f'{t:.3f}' for t in all_c)}), "
+          f"{1e3 * per_c:.4f} ms / trajectory")
+    print(f"numpy kernel sweep: {t_np:.3f} s ({', '.join(f'{t:.3f}' for t in all_np)}), "
+          f"{1e3 * per_np:.4f} ms / trajectory")
+    print(f"plain Python loop : {1e3 * t_loop:.2f} ms / trajectory (median of {len(pick)}, "
+          f"range {1e3 * min(t_plain):.2f}-{1e3 * max(t_plain):.2f})")
+    print(f"ratios: C vs plain loop {t_loop / per_c:.0f}x per trajectory; "
+          f"C vs numpy {t_np / t_c:.1f}x")
+    ok = d_plain < 1e-9 and d_np < 1e-9 and same_discrete
+    print(f"max |speed difference|: C vs plain loop {d_plain:.2e}, C vs numpy {d_np:.2e} "
+          f"A omega; gait period / touchdown interval / flights "
+          f"{'identical' if same_discrete else 'DIFFER'} ({'same answers' if ok else 'DIFFERENT'})")
 
 
 if __name__ == "__main__":
