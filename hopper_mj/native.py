@@ -5,7 +5,8 @@ The C source ``aero_native.c`` (beside this file) implements exactly the law of
 mjModel/mjData pointers MuJoCo hands it. It is compiled once per (MuJoCo version, source)
 with the system C compiler against the headers inside the installed mujoco wheel, and
 linked to the wheel's own libmujoco, into a cache directory (``$HOPPER_MJ_CACHE`` or
-``~/.cache/hopper-mj``). Nothing else is needed on a fresh machine than a C compiler.
+``~/.cache/hopper-mj``) by :func:`reduced.cbuild.build_shared`. Nothing else is needed on a
+fresh machine than a C compiler.
 
 A native callback runs without the GIL, so it costs about nothing over the bare MuJoCo step
 and lets ``mujoco.rollout`` run threads. Loading checks that the library was built against
@@ -18,12 +19,6 @@ from __future__ import annotations
 
 import ctypes
 import functools
-import hashlib
-import os
-import shutil
-import subprocess
-import sysconfig
-import tempfile
 from pathlib import Path
 
 import mujoco
@@ -40,10 +35,6 @@ def mujoco_dir() -> Path:
     return Path(mujoco.__file__).parent
 
 
-def cache_dir() -> Path:
-    return Path(os.environ.get("HOPPER_MJ_CACHE", Path.home() / ".cache" / "hopper-mj"))
-
-
 def _libmujoco() -> Path:
     libs = sorted(mujoco_dir().glob("libmujoco.so*"))
     if not libs:
@@ -53,42 +44,24 @@ def _libmujoco() -> Path:
     return libs[0]
 
 
-def library_path() -> Path:
-    """Where the compiled library for this MuJoCo version and source lives."""
-    digest = hashlib.sha256(SOURCE.read_bytes()).hexdigest()[:12]
-    return cache_dir() / f"hopper_aero_mj{mujoco.mj_version()}_{digest}.so"
-
-
 def build(*, force: bool = False) -> Path:
-    """Compile ``aero_native.c`` if needed (atomically: temp file, then rename)."""
-    out = library_path()
-    if out.is_file() and not force:
-        return out
-    cc = os.environ.get("CC") or sysconfig.get_config_var("CC") or "cc"
-    cc = cc.split()[0]
-    if shutil.which(cc) is None:
-        raise NativeCallbackUnavailable(
-            f"no C compiler ({cc!r}) on PATH to build the native suction callback; "
-            "install one (Debian: apt-get install gcc) or use native=False"
-        )
+    """Compile ``aero_native.c`` against the running wheel's headers and libmujoco (cached
+    per MuJoCo version and source by :func:`reduced.cbuild.build_shared`)."""
+    from reduced.cbuild import BuildError, build_shared
+
     lib = _libmujoco()
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=".hopper_aero.", suffix=".so")
-    os.close(fd)
-    cmd = [cc, "-O2", "-shared", "-fPIC", "-ffp-contract=off", "-std=c11",
-           f"-I{mujoco_dir() / 'include'}", str(SOURCE), "-o", tmp,
-           str(lib), f"-Wl,-rpath,{lib.parent}", "-lm"]
+    include = mujoco_dir() / "include"
     try:
-        res = subprocess.run(cmd, capture_output=True, text=True)
-        if res.returncode != 0:
-            raise NativeCallbackUnavailable(
-                "building the native suction callback failed "
-                f"({' '.join(cmd)}):\n{res.stderr.strip()}\nuse native=False meanwhile"
-            )
-        os.replace(tmp, out)
-    finally:
-        Path(tmp).unlink(missing_ok=True)
-    return out
+        return build_shared(
+            SOURCE, name=f"hopper_aero_mj{mujoco.mj_version()}",
+            extra_args=[f"-I{include}", str(lib), f"-Wl,-rpath,{lib.parent}"],
+            depends=[include / "mujoco" / "mjmodel.h", include / "mujoco" / "mjdata.h"],
+            key=mujoco.__version__, force=force,
+        )
+    except BuildError as exc:
+        raise NativeCallbackUnavailable(
+            f"the native suction callback cannot be built: {exc}; use native=False meanwhile"
+        ) from exc
 
 
 @functools.cache
@@ -104,7 +77,7 @@ def library() -> ctypes.CDLL:
     if header != running:
         raise NativeCallbackUnavailable(
             f"native callback built against MuJoCo headers {header} but MuJoCo {running} is "
-            f"running; delete {library_path().parent} to rebuild, or use native=False"
+            "running; rebuild it (hopper_mj.native.build(force=True)) or use native=False"
         )
     if lib.hopper_aero_layout_version() != LAYOUT_VERSION:
         raise NativeCallbackUnavailable("native callback reads another hopper_aero layout")

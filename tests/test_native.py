@@ -156,8 +156,8 @@ def test_missing_compiler_is_a_clear_error_and_python_fallback_works(tmp_path):
         CC="/nonexistent/cc", HOPPER_MJ_CACHE=str(tmp_path / "cache"),
     )
     assert res.returncode == 0, res.stderr
-    assert "ERROR: no C compiler ('/nonexistent/cc')" in res.stdout
-    assert "apt-get install gcc" in res.stdout
+    assert "ERROR: the native suction callback cannot be built: no C compiler" in res.stdout
+    assert "/nonexistent/cc" in res.stdout and "apt-get install gcc" in res.stdout
     assert "FALLBACK: 51" in res.stdout and "Python suction callback" in res.stdout
 
 
@@ -167,13 +167,8 @@ def test_library_built_for_another_mujoco_is_refused(tmp_path):
         import mujoco
         from hopper_mj import native
         from hopper_mj.errors import NativeCallbackUnavailable
-        native.build()
         real = mujoco.mj_version()
-        mujoco.mj_version = lambda: real + 1  # as if mujoco had been upgraded under it
-        native.library_path = lambda: native.cache_dir() / "stale.so"
-        import shutil, glob
-        shutil.copy(glob.glob(str(native.cache_dir() / "hopper_aero_mj*.so"))[0],
-                    native.cache_dir() / "stale.so")
+        mujoco.mj_version = lambda: real + 1  # as if the wheel had changed under the build
         try:
             native.library()
         except NativeCallbackUnavailable as exc:
