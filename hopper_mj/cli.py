@@ -341,6 +341,15 @@ def _print_summary(rows: dict[str, dict[str, Any]], plane: Any) -> None:
           "touchdown per motor period, within ~2 A)\n")
 
 
+def cmd_compare(args: argparse.Namespace) -> int:
+    from hopper_mj import compare
+
+    out = _out_dir(args.out)
+    path = compare.write_report(out, quick=args.quick, workers=args.workers)
+    print(f"wrote {path}")
+    return 0
+
+
 COMMANDS: dict[str, Callable[[argparse.Namespace], int]] = {}
 
 
@@ -448,6 +457,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0, help="random seed")
     p.add_argument("--no-render", action="store_true", help="simulate and compare only")
     p.set_defaults(func=cmd_demo)
+
+    p = sub.add_parser("compare", help="cross-check the 3D model against the 2D model",
+                       description="Run the planar MuJoCo model and the reduced model on a "
+                       "(Gamma, alpha_z, alpha_x) grid (resumable), plus the free-joint 3D "
+                       "comparison, and write OUT/crosscheck.md with its figures.")
+    p.add_argument("--out", default=str(DEFAULT_OUT / "crosscheck"), help="output directory")
+    p.add_argument("--quick", action="store_true", help="a small smoke version of the grid")
+    p.add_argument("--workers", type=int, default=None, help="local processes (default: cores)")
+    p.set_defaults(func=cmd_compare)
     for register in _EXTRA_PARSERS:
         register(sub)
     return parser
