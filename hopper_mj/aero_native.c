@@ -24,11 +24,43 @@ int hopper_aero_header_version(void) { return mjVERSION_HEADER; }
 int hopper_aero_layout_version(void) { return HOPPER_LAYOUT_VERSION; }
 
 // World z of the bed below (x, y); returns 0 and sets *ok = 0 for an unsupported bed.
+// Planes and heightfields are horizontal and static (checked in Python). A heightfield is
+// read through m (hfield_size/nrow/ncol/adr/data of the geom's dataid) and evaluated as
+// MuJoCo's collider triangulates it: cell (r, c) split along the diagonal from vertex
+// (r, c) to (r+1, c+1), linear on each triangle; points outside the grid take the height
+// of the nearest edge point. Operation for operation as hopper_mj.bed._hfield_height.
 static mjtNum bed_height(const mjModel* m, int bed, mjtNum x, mjtNum y, int* ok) {
-  (void)x;
-  (void)y;
-  if (m->geom_type[bed] == mjGEOM_PLANE) {  // horizontal, static (checked in Python)
+  if (m->geom_type[bed] == mjGEOM_PLANE) {
     return m->geom_pos[3 * bed + 2];
+  }
+  if (m->geom_type[bed] == mjGEOM_HFIELD) {
+    int hid = m->geom_dataid[bed];
+    int nrow = m->hfield_nrow[hid], ncol = m->hfield_ncol[hid];
+    const mjtNum* size = m->hfield_size + 4 * hid;
+    const float* data = m->hfield_data + m->hfield_adr[hid];
+    const mjtNum* pos = m->geom_pos + 3 * bed;
+    mjtNum sx = size[0], sy = size[1];
+    mjtNum dx = 2.0 * sx / (ncol - 1), dy = 2.0 * sy / (nrow - 1);
+    mjtNum fc = (x - pos[0] + sx) / dx, fr = (y - pos[1] + sy) / dy;
+    if (fc < 0) fc = 0;
+    if (fc > ncol - 1.0) fc = ncol - 1.0;
+    if (fr < 0) fr = 0;
+    if (fr > nrow - 1.0) fr = nrow - 1.0;
+    mjtNum cf = floor(fc), rf = floor(fr);
+    if (cf > ncol - 2.0) cf = ncol - 2.0;
+    if (rf > nrow - 2.0) rf = nrow - 2.0;
+    int c = (int)cf, r = (int)rf;
+    mjtNum u = fc - c, v = fr - r;
+    int i00 = r * ncol + c;
+    mjtNum h00 = data[i00], h10 = data[i00 + 1];
+    mjtNum h01 = data[i00 + ncol], h11 = data[i00 + ncol + 1];
+    mjtNum z;
+    if (u >= v) {
+      z = h00 + u * (h10 - h00) + v * (h11 - h10);
+    } else {
+      z = h00 + u * (h11 - h01) + v * (h01 - h00);
+    }
+    return pos[2] + z * size[2];
   }
   *ok = 0;
   return 0;

@@ -28,6 +28,7 @@ import mujoco
 import numpy as np
 
 from hopper_mj import aero
+from hopper_mj import bed as hbed
 from hopper_mj.bed import add_bed
 from hopper_mj.params import HopperParams
 
@@ -39,6 +40,7 @@ PLATFORM, ROOT, BASE, MOTOR, ROTOR = "platform", "root", "base", "motor", "rotor
 HINGE, ACTUATOR, LED_SITE, LED_GEOM = "rotor_hinge", "rotor_drive", "led", "led_lamp"
 KEYFRAME = "start"
 CONTACT_SENSOR = "bed_contact"
+CONTACT_SPHERE = "contact_{}"  # base_contact="spheres": contact_0 ... contact_{n*n-1}
 
 # The constant-speed drive (drive="constant", the paper's assumption of a fixed omega).
 # The rotor's own inertia I_r about the hinge is ~1e-9 kg m^2, so a servo stiff enough to
@@ -146,7 +148,12 @@ def build_spec(params: HopperParams | None = None, *, scene: bool = True) -> muj
     spec.add_material(name="led_glow", rgba=[0.2, 0.4, 1.0, 1.0], emission=1.0)
 
     if scene:
-        add_bed(spec, kind=p.bed, substrate=p.substrate, mu=p.mu, solref=solref)
+        if p.bed == "plane":
+            add_bed(spec, kind="plane", substrate=p.substrate, mu=p.mu, solref=solref)
+        else:
+            grid, elev = bed_elevation(p)
+            add_bed(spec, kind="heightfield", substrate=p.substrate, mu=p.mu, solref=solref,
+                    height_m=-start_support_m(p, grid, elev), grid=grid, elevation=elev)
         spec.worldbody.add_light(name="sun", pos=[0, -0.3, 0.5], dir=[0, 0.5, -1],
                                  type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL)
 
@@ -157,12 +164,24 @@ def build_spec(params: HopperParams | None = None, *, scene: bool = True) -> muj
     else:
         for name, axis in ((ROOT + "_x", [1, 0, 0]), (ROOT + "_z", [0, 0, 1])):
             platform.add_joint(name=name, type=mujoco.mjtJoint.mjJNT_SLIDE, axis=axis)
+    spheres = p.resolved_base_contact == "spheres"
     platform.add_geom(
         name=BASE, type=mujoco.mjtGeom.mjGEOM_BOX,
         size=[0.5 * p.platform_length_m, 0.5 * p.platform_width_m, 0.5 * p.platform_thickness_m],
         mass=p.platform_mass_kg, friction=[p.mu, 0.0, 0.0], condim=3, solref=list(solref),
-        material="foam",
+        material="foam", **({"contype": 0, "conaffinity": 0} if spheres else {}),
     )
+    if spheres:
+        # The base's contact with a rough bed: massless spheres whose bottoms are the
+        # underside (docs/heightfield.md: box-vs-heightfield keeps 50 contacts row by row)
+        radius = p.resolved_contact_sphere_radius_m
+        for k, pos in enumerate(contact_sphere_positions(p)):
+            platform.add_geom(
+                name=CONTACT_SPHERE.format(k), type=mujoco.mjtGeom.mjGEOM_SPHERE,
+                size=[radius, 0, 0], pos=list(pos), mass=0.0, density=0.0,
+                friction=[p.mu, 0.0, 0.0], condim=3, solref=list(solref), group=3,
+                rgba=[0.9, 0.5, 0.6, 1.0],
+            )
     ax, ay, az = lay.motor_axis_m
     for sign, name, mass in ((1, "mount_pos", lay.mount_mass_kg[0]),
                              (-1, "mount_neg", lay.mount_mass_kg[1])):
@@ -222,7 +241,7 @@ def build_spec(params: HopperParams | None = None, *, scene: bool = True) -> muj
         act.ctrllimited = True
         act.ctrlrange = [0.0, 1.0]
 
-    n_patch = p.aero_patches**2
+    n_patch = p.resolved_aero_patches**2
     spec.add_numeric(name=aero.NUMERIC_NAME, size=aero.HEADER_SIZE + aero.PATCH_STRIDE * n_patch,
                      data=[0.0] * (aero.HEADER_SIZE + aero.PATCH_STRIDE * n_patch))
     _fill_aero_numeric(spec, p, scene=scene)
@@ -256,6 +275,55 @@ def _add_sensors(spec: mujoco.MjSpec, *, scene: bool) -> None:
                         intprm=[3, 3, 1])  # data="found force", reduce="netforce", num=1
 
 
+def contact_sphere_positions(p: HopperParams) -> np.ndarray:
+    """Centres (n*n, 3), platform frame, of the base's contact spheres: an n x n grid
+    (n = contact_spheres) inset by one radius from the edges, bottoms on the underside."""
+    r = p.resolved_contact_sphere_radius_m
+    n = p.contact_spheres
+    xs = np.linspace(-0.5 * p.platform_length_m + r, 0.5 * p.platform_length_m - r, n)
+    ys = np.linspace(-0.5 * p.platform_width_m + r, 0.5 * p.platform_width_m - r, n)
+    gx, gy = np.meshgrid(xs, ys, indexing="ij")
+    return np.stack([gx.ravel(), gy.ravel(),
+                     np.full(n * n, -0.5 * p.platform_thickness_m + r)], axis=1)
+
+
+_BED_FIELDS = ("substrate", "bed_seed", "bed_length_m", "bed_width_m", "bed_behind_m",
+               "bed_resolution_m", "bed_slope_deg", "ripple_wavelength_m",
+               "ripple_amplitude_m", "bed_feature", "feature_x_m", "feature_height_m",
+               "feature_width_m", "bed_file", "bed_file_size_m", "bed_file_height_m")
+_bed_cache: dict[tuple[Any, ...], tuple[hbed.Grid, np.ndarray]] = {}
+
+
+def bed_elevation(p: HopperParams) -> tuple[hbed.Grid, np.ndarray]:
+    """(grid, elevation m) of ``p``'s heightfield bed (:func:`hopper_mj.bed.generate_elevation`),
+    cached for the last few bed parameter sets (a model is compiled several times while
+    it is built, and replays rebuild it). A user's bed_file is re-read every time."""
+    key = tuple(getattr(p, f) for f in _BED_FIELDS)
+    if p.bed_file is not None:
+        return hbed.generate_elevation(p)
+    if key not in _bed_cache:
+        while len(_bed_cache) >= 2:
+            _bed_cache.pop(next(iter(_bed_cache)))
+        grid, elev = hbed.generate_elevation(p)
+        elev.setflags(write=False)
+        _bed_cache[key] = (grid, elev)
+    return _bed_cache[key]
+
+
+def start_support_m(p: HopperParams, grid: hbed.Grid, elev: np.ndarray) -> float:
+    """Elevation (m) at which the level base, centred at x = y = 0, rests on the bed: the
+    highest contact sphere's support, or for the box the highest vertex under it. The
+    builder lowers the bed by this, so the base starts initial_gap_m above its rest."""
+    if p.resolved_base_contact == "spheres":
+        pos = contact_sphere_positions(p)
+        r = p.resolved_contact_sphere_radius_m
+        return float(np.max(hbed.sphere_support_m(grid, elev, pos[:, :2], r)))
+    x, y = grid.x_m, grid.y_m
+    cols = np.abs(x) <= 0.5 * p.platform_length_m
+    rows = np.abs(y) <= 0.5 * p.platform_width_m
+    return float(elev[np.ix_(rows, cols)].max())
+
+
 def _fill_aero_numeric(spec: mujoco.MjSpec, p: HopperParams, *, scene: bool) -> None:
     """Write the suction law into the ``hopper_aero`` numeric (ids from a trial compile)."""
     model = spec.compile()
@@ -267,7 +335,7 @@ def _fill_aero_numeric(spec: mujoco.MjSpec, p: HopperParams, *, scene: bool) -> 
         alpha_z=p.resolved_alpha_z if on else 0.0, alpha_x=p.alpha_x if on else 0.0,
         amplitude_m=p.amplitude_m, cutoff=p.cutoff, h=p.h_m,
         patches=aero.patch_grid(p.platform_length_m, p.platform_width_m,
-                                p.platform_thickness_m, p.aero_patches),
+                                p.platform_thickness_m, p.resolved_aero_patches),
     )
     spec.numeric(aero.NUMERIC_NAME).data = data.tolist()
 

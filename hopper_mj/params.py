@@ -28,7 +28,20 @@ from reduced.validate import check_choice, check_int, check_real
 JOINTS = ("free", "planar")
 DRIVES = ("constant", "dc")
 CUTOFFS = ("exp", "cubic")
-BEDS = ("plane",)
+BEDS = ("plane", "heightfield")
+BED_FEATURES = ("none", "step", "bump", "crater")
+BASE_CONTACTS = ("box", "spheres")
+
+# Heightfield beds (hopper_mj.bed, docs/heightfield.md). Resolution: 5 samples per grain
+# diameter, but no finer than BED_MIN_RESOLUTION_M (then the whole number of samples per
+# diameter nearest to it, so the grain lattice stays commensurate with the grid).
+BED_SAMPLES_PER_GRAIN = 5
+BED_MIN_RESOLUTION_M = 0.05e-3
+BED_FLAT_RESOLUTION_M = 0.5e-3  # glass: nothing to resolve but the large-scale shape
+BED_MAX_SAMPLES = 40_000_000  # memory guard (float32 in the model, float64 in Python)
+CONTACT_SPHERE_MIN_RADIUS_M = 0.1e-3
+CONTACT_SPHERE_MAX_RADIUS_M = 1.0e-3
+CONTACT_SPHERE_RADIUS_GRAINS = 0.5  # default sphere radius, in grain diameters
 
 DEFAULT_VOLTAGE_V = 5.5  # the paper's fastest case, 285 Hz (Sec. 2)
 
@@ -61,6 +74,23 @@ class HopperParams:
     Drive: ``drive="constant"`` holds the rotor at omega = 2 pi f (the paper's assumption);
     ``"dc"`` is a DC motor with torque stall_torque_n_m (1 - rate / omega).
     ``joint="free"`` (6 dof) or ``"planar"`` (slide x and z only, the 2D model's dof).
+
+    Bed (``bed``): "plane" (default; the limit of zero roughness) or "heightfield": packed
+    grains of the substrate (``hopper_mj.bed.grain_surface``; the same ``bed_seed`` gives
+    the same bed) on a strip from x = -``bed_behind_m`` to ``bed_length_m`` - bed_behind_m,
+    ``bed_width_m`` wide, sampled every ``bed_resolution_m`` (None: 5 samples per grain
+    diameter, see :attr:`resolved_bed_resolution_m`), plus a large-scale shape: uniform
+    slope ``bed_slope_deg`` (positive: uphill towards +x), ripples (``ripple_wavelength_m``,
+    ``ripple_amplitude_m``), one ``bed_feature`` ("step", "bump" or "crater" at
+    ``feature_x_m``, ``feature_height_m`` high (crater: deep), ``feature_width_m`` wide),
+    and a user's elevation ``bed_file`` (.npy heights in m, or a greyscale PNG with
+    ``bed_file_height_m`` the height of white) spanning ``bed_file_size_m`` = (x, y) m
+    from the bed's start (None: the whole bed). ``base_contact``: how the base touches the
+    bed, "box" (the foam box itself; default on the plane) or "spheres" (an
+    ``contact_spheres`` x ``contact_spheres`` grid of spheres of ``contact_sphere_radius_m``
+    whose bottoms are the base's underside; default on a heightfield, see
+    docs/heightfield.md). ``aero_patches_heightfield`` replaces ``aero_patches`` on a
+    heightfield (a finer sampling of the gap over the grains).
     """
 
     substrate: str = "poppy"
@@ -96,6 +126,25 @@ class HopperParams:
     initial_gap_m: float = 0.3e-3
     gravity_m_s2: float = paper.GRAVITY_M_S2
     bed: str = "plane"
+    bed_seed: int = 0
+    bed_length_m: float = 0.7
+    bed_width_m: float = 0.1
+    bed_behind_m: float = 0.06
+    bed_resolution_m: float | None = None
+    bed_slope_deg: float = 0.0
+    ripple_wavelength_m: float = 0.02
+    ripple_amplitude_m: float = 0.0
+    bed_feature: str = "none"
+    feature_x_m: float = 0.1
+    feature_height_m: float = 0.0
+    feature_width_m: float = 0.02
+    bed_file: str | None = None
+    bed_file_size_m: tuple[float, float] | None = None
+    bed_file_height_m: float | None = None
+    base_contact: str | None = None
+    contact_spheres: int = 6
+    contact_sphere_radius_m: float | None = None
+    aero_patches_heightfield: int = 8
 
     def __post_init__(self) -> None:
         paper.substrate(self.substrate)  # ValueError listing the valid names
@@ -144,6 +193,7 @@ class HopperParams:
         # down to ~1 at the mechanism's own A and f by raising g (481 m/s^2 at Gamma 2)
         check_real("gravity_m_s2", self.gravity_m_s2, lo=0, hi=1e3)
         check_choice("bed", self.bed, BEDS)
+        self._check_bed()
         if self.frequency_hz is not None:
             check_real("frequency_hz", self.frequency_hz, lo=1, hi=1e4)
         if self.voltage_v is not None:
@@ -169,7 +219,102 @@ class HopperParams:
                 f"[{self.mass_kg - self.fixings_mass_kg:.4g}, 1]"
             )
 
+    def _check_bed(self) -> None:
+        """Validate the bed options (errors name the parameter, its value and range)."""
+        if isinstance(self.bed_seed, bool) or not isinstance(self.bed_seed, int) \
+                or self.bed_seed < 0:
+            raise ValueError(f"bed_seed={self.bed_seed!r} must be a non-negative integer")
+        half_diag = 0.5 * math.hypot(self.platform_length_m, self.platform_width_m)
+        check_real("bed_width_m", self.bed_width_m, lo=2 * half_diag, hi=1.0)
+        check_real("bed_behind_m", self.bed_behind_m, lo=half_diag, hi=1.0)
+        check_real("bed_length_m", self.bed_length_m, lo=self.bed_behind_m + half_diag,
+                   lo_open=True, hi=5.0)
+        if self.bed_resolution_m is not None:
+            check_real("bed_resolution_m", self.bed_resolution_m, lo=1e-5, hi=5e-3)
+        res = self.resolved_bed_resolution_m
+        n = (self.bed_length_m / res + 1) * (self.bed_width_m / res + 1)
+        if self.bed == "heightfield" and n > BED_MAX_SAMPLES:
+            raise ValueError(
+                f"bed_length_m={self.bed_length_m!r} x bed_width_m={self.bed_width_m!r} at "
+                f"bed_resolution_m={res:g} is {n:.3g} samples, above {BED_MAX_SAMPLES:.3g}; "
+                "shorten or narrow the bed, or coarsen bed_resolution_m")
+        check_real("bed_slope_deg", self.bed_slope_deg, lo=-30.0, hi=30.0)
+        check_real("ripple_wavelength_m", self.ripple_wavelength_m, lo=0, lo_open=True, hi=1.0)
+        check_real("ripple_amplitude_m", self.ripple_amplitude_m, lo=0, hi=0.05)
+        check_choice("bed_feature", self.bed_feature, BED_FEATURES)
+        check_real("feature_x_m", self.feature_x_m,
+                   lo=-self.bed_behind_m if self.bed_feature != "none" else -math.inf,
+                   hi=self.bed_length_m - self.bed_behind_m if self.bed_feature != "none"
+                   else math.inf)
+        check_real("feature_height_m", self.feature_height_m, lo=-0.05, hi=0.05)
+        check_real("feature_width_m", self.feature_width_m, lo=0, lo_open=True, hi=1.0)
+        if self.bed_file is not None and not isinstance(self.bed_file, str):
+            raise ValueError(f"bed_file={self.bed_file!r} must be a path (str) or None")
+        if self.bed_file_size_m is not None:
+            if not (isinstance(self.bed_file_size_m, tuple) and len(self.bed_file_size_m) == 2):
+                raise ValueError(f"bed_file_size_m={self.bed_file_size_m!r} must be a tuple "
+                                 "(x, y) in m or None")
+            for i, v in enumerate(self.bed_file_size_m):
+                check_real(f"bed_file_size_m[{i}]", v, lo=0, lo_open=True, hi=5.0)
+        if self.bed_file_height_m is not None:
+            check_real("bed_file_height_m", self.bed_file_height_m, lo=0, lo_open=True, hi=0.5)
+        if self.base_contact is not None:
+            check_choice("base_contact", self.base_contact, BASE_CONTACTS)
+        check_int("contact_spheres", self.contact_spheres, lo=2, hi=16)
+        if self.contact_sphere_radius_m is not None:
+            check_real("contact_sphere_radius_m", self.contact_sphere_radius_m, lo=1e-5,
+                       hi=min(0.5 * self.platform_thickness_m,
+                              0.25 * min(self.platform_length_m, self.platform_width_m)))
+        check_int("aero_patches_heightfield", self.aero_patches_heightfield, lo=1, hi=32)
+        if self.bed == "plane":
+            shaped = {"bed_slope_deg": self.bed_slope_deg != 0,
+                      "ripple_amplitude_m": self.ripple_amplitude_m != 0,
+                      "bed_feature": self.bed_feature != "none",
+                      "bed_file": self.bed_file is not None}
+            wrong = [k for k, v in shaped.items() if v]
+            if wrong:
+                raise ValueError(f"{', '.join(f'{k}={getattr(self, k)!r}' for k in wrong)} "
+                                 "shape the bed and need bed='heightfield' (bed='plane' is "
+                                 "flat and level)")
+
     # --- derived quantities --------------------------------------------------------
+    @property
+    def resolved_bed_resolution_m(self) -> float:
+        """Heightfield grid spacing: ``bed_resolution_m`` if given; else grain diameter /
+        BED_SAMPLES_PER_GRAIN, but no finer than BED_MIN_RESOLUTION_M (then diameter / k
+        with k the nearest whole number of samples per diameter); glass: 0.5 mm."""
+        if self.bed_resolution_m is not None:
+            return float(self.bed_resolution_m)
+        d = paper.substrate(self.substrate).grain_diameter_m
+        if d <= 0:
+            return BED_FLAT_RESOLUTION_M
+        if d / BED_SAMPLES_PER_GRAIN >= BED_MIN_RESOLUTION_M:
+            return d / BED_SAMPLES_PER_GRAIN
+        return d / max(1, round(d / BED_MIN_RESOLUTION_M))
+
+    @property
+    def resolved_base_contact(self) -> str:
+        """``base_contact``, else "box" on the plane and "spheres" on a heightfield."""
+        if self.base_contact is not None:
+            return self.base_contact
+        return "box" if self.bed == "plane" else "spheres"
+
+    @property
+    def resolved_contact_sphere_radius_m(self) -> float:
+        """``contact_sphere_radius_m``, else CONTACT_SPHERE_RADIUS_GRAINS grain diameters
+        clipped to [CONTACT_SPHERE_MIN_RADIUS_M, CONTACT_SPHERE_MAX_RADIUS_M]
+        (docs/heightfield.md: the cost of a sphere grows with the prisms under it)."""
+        if self.contact_sphere_radius_m is not None:
+            return float(self.contact_sphere_radius_m)
+        d = CONTACT_SPHERE_RADIUS_GRAINS * paper.substrate(self.substrate).grain_diameter_m
+        return min(max(d, CONTACT_SPHERE_MIN_RADIUS_M), CONTACT_SPHERE_MAX_RADIUS_M)
+
+    @property
+    def resolved_aero_patches(self) -> int:
+        """Suction patches per side: ``aero_patches`` (plane) or
+        ``aero_patches_heightfield`` (heightfield)."""
+        return self.aero_patches if self.bed == "plane" else self.aero_patches_heightfield
+
     @property
     def resolved_frequency_hz(self) -> float:
         """Motor frequency f (Hz): frequency_hz, else from voltage_v (Sec. 2), else 5.5 V."""
@@ -247,8 +392,9 @@ class HopperParams:
     def from_dict(cls, data: dict[str, Any]) -> HopperParams:
         """Inverse of :meth:`to_dict` (lists from JSON become tuples)."""
         data = dict(data)
-        if "motor_offset_m" in data:
-            data["motor_offset_m"] = tuple(data["motor_offset_m"])
+        for key in ("motor_offset_m", "bed_file_size_m"):
+            if data.get(key) is not None:
+                data[key] = tuple(data[key])
         return cls(**data)
 
 
