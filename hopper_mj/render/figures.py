@@ -36,6 +36,56 @@ def reduced_path(params: Any, periods: float) -> tuple[np.ndarray, np.ndarray, n
     return run.tau, run.x, run.z
 
 
+# Figure layout (inches): the panels are strips at equal aspect (x and z both in A), so the
+# figure's height follows from the paths' extent instead of leaving empty bands around them.
+FIG_WIDTH_IN = 10.0
+MARGIN_IN = {"left": 0.6, "right": 0.15, "top": 0.32, "bottom": 0.45}
+PANEL_TITLE_IN, PANEL_GAP_IN = 0.2, 0.06
+PANEL_HEIGHT_IN = (0.45, 3.0)  # a strip's height is clipped to this range
+
+
+def _strip_figure(plt: Any, panels: list[tuple[str, np.ndarray, np.ndarray]]) -> Any:
+    """Stacked panels sharing x and z limits, each axes box sized to the data at equal
+    aspect, the figure cut to fit them."""
+    xs = np.concatenate([p[1] for p in panels])
+    zs = np.concatenate([p[2] for p in panels])
+    pad = 0.02 * max(float(np.ptp(xs)), 1.0)
+    xlim = (float(xs.min()) - pad, float(xs.max()) + pad)
+    zlim = (float(zs.min()) - 0.25, float(zs.max()) + 0.25)
+    ax_w = FIG_WIDTH_IN - MARGIN_IN["left"] - MARGIN_IN["right"]
+    ax_h = float(np.clip(ax_w * (zlim[1] - zlim[0]) / (xlim[1] - xlim[0]), *PANEL_HEIGHT_IN))
+    # limits at exactly the box's aspect (the clip may have made the box taller or flatter)
+    want_z = (xlim[1] - xlim[0]) * ax_h / ax_w
+    if want_z >= zlim[1] - zlim[0]:
+        zc = sum(zlim) / 2
+        zlim = (zc - want_z / 2, zc + want_z / 2)
+    else:
+        xc, want_x = sum(xlim) / 2, (zlim[1] - zlim[0]) * ax_w / ax_h
+        xlim = (xc - want_x / 2, xc + want_x / 2)
+    n = len(panels)
+    fig_h = (MARGIN_IN["top"] + MARGIN_IN["bottom"] + n * (PANEL_TITLE_IN + ax_h)
+             + (n - 1) * PANEL_GAP_IN)
+    fig = plt.figure(figsize=(FIG_WIDTH_IN, fig_h))
+    top = fig_h - MARGIN_IN["top"]
+    for k, (title, px, pz) in enumerate(panels):
+        top -= PANEL_TITLE_IN + ax_h
+        ax = fig.add_axes((MARGIN_IN["left"] / FIG_WIDTH_IN, top / fig_h,
+                           ax_w / FIG_WIDTH_IN, ax_h / fig_h))
+        top -= PANEL_GAP_IN
+        ax.scatter(px, pz, s=2, color=LED_BLUE_RGB, alpha=POINT_ALPHA, linewidths=0)
+        ax.set_xlim(*xlim)
+        ax.set_ylim(*zlim)
+        ax.set_aspect("equal", adjustable="box", anchor="W")
+        ax.set_title(title, fontsize=8, loc="left", pad=2)
+        ax.set_ylabel("z / A", fontsize=8)
+        ax.tick_params(labelsize=7)
+        if k < n - 1:
+            ax.tick_params(labelbottom=False)
+        else:
+            ax.set_xlabel("x / A", fontsize=8)
+    return fig
+
+
 def xz_path_figure(
     trajectory: Any,
     path: str | os.PathLike,
@@ -82,17 +132,9 @@ def xz_path_figure(
         tau_s = np.arange(tau[-1] - 2 * np.pi * periods, tau[-1], 2 * np.pi / POINTS_PER_PERIOD)
         xr_s, zr_s = np.interp(tau_s, tau, xr), np.interp(tau_s, tau, zr)
         panels.append(("reduced model (Sec. 4)", xr_s - xr_s[0], zr_s))
-    fig, axes = plt.subplots(len(panels), 1, figsize=(10, 0.8 + 1.1 * len(panels)), squeeze=False,
-                             sharex=True, sharey=True)
-    for ax, (title, xs, zs) in zip(axes[:, 0], panels, strict=True):
-        ax.scatter(xs, zs, s=2, color=LED_BLUE_RGB, alpha=POINT_ALPHA, linewidths=0)
-        ax.set_title(title, fontsize=9, loc="left")
-        ax.set_ylabel("z / A")
-        ax.set_aspect("equal")
-    axes[-1, 0].set_xlabel("x / A")
+    fig = _strip_figure(plt, panels)
     fig.suptitle(f"{periods:g} motor periods at {freq:g} Hz, A = {amp * 1e3:.2f} mm, "
                  f"{POINTS_PER_PERIOD} points per period", fontsize=9)
-    fig.tight_layout()
     try:
         atomic_write_with(path, lambda tmp: fig.savefig(tmp, dpi=150))
     finally:
