@@ -49,7 +49,7 @@ res = {}
 tr = _standin.standin_trajectory(duration_s=0.06, sample_hz=6000.0)
 
 # 1. The projection agrees with what MuJoCo draws: the emissive LED lamp's blob centre.
-with scene.SceneRenderer(tr.model(), 320, 160, led_rgb=(0.0, 0.0, 1.0)) as r:
+with scene.SceneRenderer(tr.spec(), 320, 160, led_rgb=(0.0, 0.0, 1.0)) as r:
     errs = []
     for k in (0, 90, 200):
         r.set_qpos(tr.qpos[k])
@@ -65,6 +65,35 @@ with scene.SceneRenderer(tr.model(), 320, 160, led_rgb=(0.0, 0.0, 1.0)) as r:
         radius_px = _standin.LED_LAMP_RADIUS_M / proj.metres_per_pixel(depth)
         res.setdefault("blob_area_ratio", []).append(float(blue.sum() / (np.pi * radius_px**2)))
     res["projection_error_px"] = errs
+
+# 1b. A bare mujoco.Renderer on the render model draws the pipeline's scene (the benchmark's
+# premise); the ruler's ticks sit where the projection puts them; the bed is grain-textured.
+import mujoco
+ruler = (-0.03, 0.03, float(tr.led_pos_m[0, 1]), 0.006)
+with scene.SceneRenderer(tr.spec(), 320, 160, ruler=ruler, elevation_deg=8.0,
+                         bed=scene.bed_look(tr.params)) as r:
+    r.set_qpos(tr.qpos[0])
+    r.look_at(0.0, ruler[2], 0.005, 0.03)
+    ours = r.render().astype(float)
+    bare = mujoco.Renderer(r.model, 160, 320)
+    d = mujoco.MjData(r.model)
+    d.qpos[:] = tr.qpos[0]
+    mujoco.mj_kinematics(r.model, d)
+    mujoco.mj_camlight(r.model, d)
+    bare.update_scene(d, r.camera)
+    res["bare_vs_pipeline_mean_abs"] = float(np.abs(bare.render() - ours).mean())
+    bare.close()
+    proj = r.projection()
+    lum = ours.max(axis=2)
+    z = ruler[3] + 0.4e-3  # inside every tick (mm ticks are 1 mm long)
+    on = proj.pixels(np.array([[mm / 1000, ruler[2], z] for mm in range(-10, 11)]))
+    off = proj.pixels(np.array([[(mm + 0.5) / 1000, ruler[2], z] for mm in range(-10, 10)]))
+    res["tick_on_min"] = float(min(lum[int(rr), int(c)] for c, rr in on))
+    res["tick_off_max"] = float(max(lum[int(rr), int(c)] for c, rr in off))
+    bed_rows = ours[-25:]  # the bed in front of the platform
+    res["bed_mean_rgb"] = bed_rows.reshape(-1, 3).mean(axis=0).tolist()
+    res["bed_std"] = float(bed_rows.max(axis=2).std())
+res["poppy_rgb"] = list(scene.bed_look(tr.params).rgb)
 
 # 2. The long exposure is bright where the LED went and dark elsewhere.
 img, info = exposure.exposure_image(tr, exposure_s=0.05, width=400, height=120,
@@ -128,6 +157,14 @@ def test_renders_by_content(backend, tmp_path):
     assert res["trail_far_p99"] < 20
     assert res["blue_over_red_on_trail"] > 30
     assert res["exposure_file"]
+    # same scene for a bare mujoco.Renderer (only GL rounding may differ)
+    assert res["bare_vs_pipeline_mean_abs"] < 0.5, res["bare_vs_pipeline_mean_abs"]
+    # ruler: white on each mm tick's projected position, dark half-way between ticks
+    assert res["tick_on_min"] > 120 and res["tick_off_max"] < 80, res
+    # the bed: poppy's dark blue-grey (blue strongest), with grain texture
+    bed = np.array(res["bed_mean_rgb"])
+    assert bed.max() < 90 and bed[2] >= bed[0], bed
+    assert res["bed_std"] > 3, res["bed_std"]
     # videos
     assert res["mp4_shape"] == [res["mp4_expected_frames"], 96, 160, 3]
     assert res["mp4_min_frame_diff"] > 0.01  # every frame differs from the one before
@@ -209,6 +246,37 @@ def test_deposit_conserves_time_and_draws_the_segment():
     # light leaving the picture is dropped, not wrapped
     outside = np.array([[-5.0, 5.0], [-1.0, 5.0]])
     assert exposure.deposit(outside, np.array([1.0]), 10, 10).sum() == 0
+
+
+def test_ruler_texture_ticks_and_numbers():
+    from hopper_mj.render import scene
+
+    tpm = 10.0
+    tex = scene.ruler_texture(-1, 2, tpm).astype(float).max(axis=2)
+    assert tex.shape == (40, 300)
+    bottom = tex[-3]  # a row crossed by every tick
+    ticks = np.array([int(mm * tpm) for mm in range(1, 30)])
+    assert bottom[ticks].min() > 120 and bottom[ticks + 5].max() < 40
+    assert tex[-12, 30] < 40 and tex[-12, 50] > 120  # a 5 mm tick is longer than a mm tick
+    number_band = tex[: int(40 - scene.LABEL_BOTTOM_M * 1e3 * tpm)]
+    for c in (0, 100, 200):  # "-1", "0", "1" centred over the cm ticks
+        assert number_band[:, max(0, c - 6):c + 6].max() > 150
+    assert number_band[:, 40:60].max() < 40  # nothing over the 5 mm tick
+
+
+def test_grain_texture_colour_and_grains():
+    from hopper_mj.render import scene
+
+    rgb = (0.93, 0.78, 0.35)  # cornmeal
+    tex = scene.grain_texture(rgb, size=128, grain_px=8).astype(float) / 255
+    mean = tex.reshape(-1, 3).mean(axis=0)
+    assert np.all(np.argsort(mean) == np.argsort(rgb))  # keeps the hue's channel order
+    assert 0.3 < mean[0] / rgb[0] < 1.2
+    lum = tex.max(axis=2)
+    assert lum.std() > 0.08  # grains, seams and gaps, not a flat colour
+    # tiles seamlessly: the step across the wrap is like that across any grain-cell border
+    borders = [np.abs(lum[:, 8 * k - 1] - lum[:, 8 * k]).mean() for k in range(1, 16)]
+    assert np.abs(lum[:, 0] - lum[:, -1]).mean() < 1.3 * max(borders)
 
 
 def test_film_saturates_blue_first():

@@ -8,6 +8,8 @@ docs/rendering.md.
 - :func:`long_exposure` -- a dark-room photograph of the LED's light over an exposure
 - :func:`xz_path_figure` -- the LED's x-z path drawn the paper's way, beside the reduced
   model's
+- :func:`video_frame` -- one frame of :func:`video` as a .png/.jpg
+- :func:`showcase` -- a long exposure, a video frame and an x-z figure of a 2 s poppy run
 - :func:`gl_backend` -- the back-end in use ("egl" or "osmesa")
 """
 
@@ -17,11 +19,13 @@ from typing import Any
 
 from hopper_mj.render.backend import gl_backend
 
-__all__ = ["gl_backend", "video", "long_exposure", "exposure_image", "xz_path_figure",
-           "SceneRenderer"]
+__all__ = ["gl_backend", "video", "video_frame", "long_exposure", "exposure_image",
+           "xz_path_figure", "showcase", "SceneRenderer"]
 
 _LAZY = {
     "video": "hopper_mj.render.videos",
+    "video_frame": "hopper_mj.render.videos",
+    "showcase": "hopper_mj.render.showcase",
     "long_exposure": "hopper_mj.render.exposure",
     "exposure_image": "hopper_mj.render.exposure",
     "xz_path_figure": "hopper_mj.render.figures",

@@ -33,6 +33,25 @@ def check_trajectory(trajectory: Any) -> None:
         )
 
 
+def scene_spec(trajectory: Any) -> Any:
+    """The MjSpec the trajectory's model was compiled from: ``trajectory.spec()`` if it has
+    one, else ``hopper_mj.model.build_spec(trajectory.params)`` for HopperParams (the same
+    builder ``Trajectory.model()`` compiles)."""
+    spec = getattr(trajectory, "spec", None)
+    if callable(spec):
+        return spec()
+    from hopper_mj.model import build_spec
+    from hopper_mj.params import HopperParams
+
+    params = getattr(trajectory, "params", None)
+    if isinstance(params, HopperParams):
+        return build_spec(params)
+    raise TypeError(
+        f"cannot rebuild the MjSpec of trajectory={type(trajectory).__name__}: give it a "
+        f"spec() method or HopperParams as .params (got {type(params).__name__})"
+    )
+
+
 def platform_pos(trajectory: Any) -> np.ndarray:
     """(n, 3) platform centre positions (m)."""
     for name in PLATFORM_POS_NAMES:

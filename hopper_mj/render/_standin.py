@@ -21,8 +21,8 @@ LED_OFFSET_M = (0.012, -0.0205, 0.001)  # LED on the platform's -y face, from it
 LED_LAMP_RADIUS_M = 0.0006
 
 
-def standin_model() -> mujoco.MjModel:
-    """Compile the stand-in mechanism on a plane bed."""
+def standin_spec() -> mujoco.MjSpec:
+    """The stand-in mechanism on a plane bed, as an MjSpec."""
     spec = mujoco.MjSpec()
     spec.modelname = "hopper_standin"
     wb = spec.worldbody
@@ -45,7 +45,12 @@ def standin_model() -> mujoco.MjModel:
     plat.add_geom(name="led_lamp", type=mujoco.mjtGeom.mjGEOM_SPHERE,
                   size=(LED_LAMP_RADIUS_M, 0, 0),
                   pos=LED_OFFSET_M, contype=0, conaffinity=0, mass=1e-6)
-    return spec.compile()
+    return spec
+
+
+def standin_model() -> mujoco.MjModel:
+    """Compile the stand-in mechanism on a plane bed."""
+    return standin_spec().compile()
 
 
 @dataclass(frozen=True)
@@ -70,6 +75,9 @@ class StandinTrajectory:
 
     def model(self) -> mujoco.MjModel:
         return standin_model()
+
+    def spec(self) -> mujoco.MjSpec:
+        return standin_spec()
 
     def metrics(self) -> dict[str, float]:
         return {"speed_cm_s": self.params.speed_m_s * 100}

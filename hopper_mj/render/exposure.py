@@ -23,6 +23,7 @@ The LED is never occluded (the paper's pinhole faces the camera).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 from collections.abc import Sequence
@@ -143,15 +144,21 @@ def exposure_image(
     if center_x_m is not None:
         center = float(center_x_m)
     qpos = np.asarray(trajectory.qpos)[sel]
-    model = trajectory.model()
+    spec = _common.scene_spec(trajectory)
     # In the dark the ruler sits just above the LED's path (the mechanism is not seen);
     # with room light it clears the mechanism, as in the paper's Fig. setup.
     ruler_bottom = (float(led[:, 2].max()) if ambient == 0 else
-                    _common.mechanism_top_z(model, qpos[0])) + scene.RULER_GAP_M
+                    _common.mechanism_top_z(spec.compile(), qpos[0])) + scene.RULER_GAP_M
     frame = _common.framing(trajectory, field_width_m, width, height, ruler=ruler,
                             ruler_bottom_z_m=ruler_bottom)
-    with scene.SceneRenderer(model, width, height, bed_rgb=scene.substrate_rgb(trajectory.params),
-                             led_rgb=led_rgb, ruler=frame.ruler, elevation_deg=0.0) as r:
+    if frame.ruler is not None:  # the camera is fixed: the ruler need only span the field
+        half = frame.field_width_m / 2 + 0.01
+        frame = dataclasses.replace(frame, ruler=(center - half, center + half,
+                                                  *frame.ruler[2:]))
+    with scene.SceneRenderer(spec, width, height, bed=scene.bed_look(trajectory.params),
+                             led_rgb=led_rgb, ruler=frame.ruler, elevation_deg=0.0,
+                             ruler_texels_per_mm=scene.ruler_texels_per_mm(
+                                 width, frame.field_width_m)) as r:
         r.set_qpos(qpos[0])
         r.look_at(center, frame.y_m, frame.z_m, frame.field_width_m)
         background = r.render().astype(float) / 255 * ambient

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import os
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -50,6 +51,68 @@ def frame_times(trajectory: Any, *, fps: float, slowmo: float, start_s: float | 
     return t0 + np.arange(n) / needed_hz
 
 
+def frames(trajectory: Any, times: np.ndarray, *, width: int, height: int,
+           overlay: bool = True, slowmo: float = 1.0, camera: str = "side",
+           field_width_m: float = DEFAULT_FIELD_WIDTH_M, elevation_deg: float = 8.0,
+           ruler: bool = True, shadows: bool = False) -> Iterator[np.ndarray]:
+    """The video's frames at simulation ``times`` (s): (height, width, 3) uint8 views of
+    one reused buffer (each valid until the next is asked for). One renderer for all
+    frames; the camera, ruler and overlay as :func:`video` describes them."""
+    if camera not in CAMERAS:
+        raise ValueError(f"camera={camera!r} is not known; valid: {', '.join(CAMERAS)}")
+    idx = _common.nearest_samples(trajectory, np.asarray(times, float))
+    hz = _common.sample_hz(trajectory)
+    x_plat = _common.platform_pos(trajectory)[:, 0]
+    x_smooth = _common.moving_average(x_plat, _common.TRACK_SMOOTHING_S, hz)
+    speed_cm_s = np.gradient(x_smooth, np.asarray(trajectory.time_s)) * 100
+    x_track = x_smooth if camera == "side" else np.full_like(x_smooth, x_plat[idx].mean())
+    gap_mm = np.asarray(trajectory.gap_m) * 1e3
+    qpos = np.asarray(trajectory.qpos)
+    spec = _common.scene_spec(trajectory)
+    frame = _common.framing(trajectory, field_width_m, width, height, ruler=ruler,
+                            ruler_bottom_z_m=_common.mechanism_top_z(spec.compile(),
+                                                                     qpos[idx[0]])
+                            + scene.RULER_GAP_M)
+    labels = "time\nspeed\ngap" + ("\nslow motion" if slowmo > 1 else "")
+    with scene.SceneRenderer(spec, width, height, bed=scene.bed_look(trajectory.params),
+                             ruler=frame.ruler, elevation_deg=elevation_deg, shadows=shadows,
+                             ruler_texels_per_mm=scene.ruler_texels_per_mm(width, field_width_m)
+                             ) as renderer:
+        for t, i in zip(times, idx, strict=True):
+            renderer.set_qpos(qpos[i])
+            renderer.look_at(x_track[i], frame.y_m, frame.z_m, frame.field_width_m)
+            text = None
+            if overlay:
+                values = f"{t * 1e3:8.1f} ms\n{speed_cm_s[i]:6.1f} cm/s\n{gap_mm[i]:6.3f} mm"
+                text = (labels, values + (f"\nx{slowmo:.3g}" if slowmo > 1 else ""))
+            yield renderer.render(text)
+
+
+def video_frame(trajectory: Any, path: str | os.PathLike, *, time_s: float,
+                width: int = 640, height: int = 360, slowmo: float = 1000 / 30,
+                **options: Any) -> Path:
+    """Write the frame :func:`video` shows at simulation time ``time_s`` to ``path``
+    (.png or .jpg), atomically, with a JSON sidecar; ``options`` are :func:`video`'s
+    camera, field_width_m, elevation_deg, ruler, shadows, overlay."""
+    import mediapy
+
+    from hopper_mj.io import atomic_write_with, write_sidecar
+
+    path = Path(path)
+    if path.suffix.lower() not in (".png", ".jpg", ".jpeg"):
+        raise ValueError(f"path={str(path)!r} must end in .png or .jpg")
+    _common.check_trajectory(trajectory)
+    scene.check_size(width, height)
+    t0, _ = _common.time_window(trajectory, time_s, None)
+    image = next(iter(frames(trajectory, np.array([t0]), width=width, height=height,
+                             slowmo=slowmo, **options))).copy()
+    atomic_write_with(path, lambda tmp: mediapy.write_image(tmp, image))
+    write_sidecar(path, _common.sidecar_meta(trajectory, kind="video_frame", time_s=t0,
+                                             width=width, height=height, slowmo=slowmo,
+                                             **options))
+    return path
+
+
 def video(
     trajectory: Any,
     path: str | os.PathLike,
@@ -65,7 +128,7 @@ def video(
     field_width_m: float = DEFAULT_FIELD_WIDTH_M,
     elevation_deg: float = 8.0,
     ruler: bool = True,
-    shadows: bool = True,
+    shadows: bool = False,
 ) -> Path:
     """Write a video of ``trajectory`` to ``path`` (.mp4: H.264; .gif), atomically, with a
     JSON sidecar; return the path.
@@ -77,7 +140,9 @@ def video(
     the ruler); ``"side_fixed"`` stays at the clip's mean x. ``field_width_m`` of x fills
     the frame width. ``overlay`` burns in the simulated time, the horizontal speed
     (cm/s, 20 ms average) and the base's gap above the bed (mm). The trajectory must hold
-    at least fps x slowmo samples per simulated second.
+    at least fps x slowmo samples per simulated second. ``shadows=True`` adds the light's
+    shadow map (about twice the render time under Mesa llvmpipe, for shadows that fall
+    behind the mechanism, away from the side camera).
     """
     path = Path(path)
     codec = VIDEO_SUFFIXES.get(path.suffix.lower())
@@ -89,45 +154,23 @@ def video(
     _common.check_trajectory(trajectory)
     times = frame_times(trajectory, fps=fps, slowmo=slowmo, start_s=start_s,
                         duration_s=duration_s)
-    idx = _common.nearest_samples(trajectory, times)
-    hz = _common.sample_hz(trajectory)
-    x_plat = _common.platform_pos(trajectory)[:, 0]
-    x_smooth = _common.moving_average(x_plat, _common.TRACK_SMOOTHING_S, hz)
-    speed_cm_s = np.gradient(x_smooth, np.asarray(trajectory.time_s)) * 100
-    x_track = x_smooth if camera == "side" else np.full_like(x_smooth, x_plat[idx].mean())
-    gap_mm = np.asarray(trajectory.gap_m) * 1e3
-    qpos = np.asarray(trajectory.qpos)
-    model = trajectory.model()
-    frame = _common.framing(trajectory, field_width_m, width, height, ruler=ruler,
-                            ruler_bottom_z_m=_common.mechanism_top_z(model, qpos[idx[0]])
-                            + scene.RULER_GAP_M)
-    labels = "time\nspeed\ngap" + ("\nslow motion" if slowmo > 1 else "")
     _set_ffmpeg()
     import mediapy
 
-    with scene.SceneRenderer(model, width, height,
-                             bed_rgb=scene.substrate_rgb(trajectory.params),
-                             ruler=frame.ruler, elevation_deg=elevation_deg,
-                             shadows=shadows) as renderer:
+    def write(tmp: Path) -> None:
+        with mediapy.VideoWriter(tmp, (height, width), fps=fps, codec=codec) as writer:
+            for image in frames(trajectory, times, width=width, height=height,
+                                overlay=overlay, slowmo=slowmo, camera=camera,
+                                field_width_m=field_width_m, elevation_deg=elevation_deg,
+                                ruler=ruler, shadows=shadows):
+                writer.add_image(image)
 
-        def write(tmp: Path) -> None:
-            with mediapy.VideoWriter(tmp, (height, width), fps=fps, codec=codec) as writer:
-                for t, i in zip(times, idx, strict=True):
-                    renderer.set_qpos(qpos[i])
-                    renderer.look_at(x_track[i], frame.y_m, frame.z_m, frame.field_width_m)
-                    text = None
-                    if overlay:
-                        values = (f"{t * 1e3:8.1f} ms\n{speed_cm_s[i]:6.1f} cm/s\n"
-                                  f"{gap_mm[i]:6.3f} mm")
-                        text = (labels, values + (f"\nx{slowmo:.3g}" if slowmo > 1 else ""))
-                    writer.add_image(renderer.render(text))
+    from hopper_mj.io import atomic_write_with, write_sidecar
 
-        from hopper_mj.io import atomic_write_with, write_sidecar
-
-        atomic_write_with(path, write)
-        write_sidecar(path, _common.sidecar_meta(
-            trajectory, kind="video", fps=fps, slowmo=slowmo, width=width, height=height,
-            camera=camera, frames=int(times.size), start_s=float(times[0]),
-            end_s=float(times[-1]), field_width_m=field_width_m, codec=codec,
-            elevation_deg=elevation_deg, ruler=ruler, overlay=overlay))
+    atomic_write_with(path, write)
+    write_sidecar(path, _common.sidecar_meta(
+        trajectory, kind="video", fps=fps, slowmo=slowmo, width=width, height=height,
+        camera=camera, frames=int(times.size), start_s=float(times[0]),
+        end_s=float(times[-1]), field_width_m=field_width_m, codec=codec,
+        elevation_deg=elevation_deg, ruler=ruler, overlay=overlay, shadows=shadows))
     return path

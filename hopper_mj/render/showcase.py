@@ -1,0 +1,45 @@
+"""A few small pictures that show what hopper_mj.render makes, from one 2 s run on poppy
+seeds at 5.5 V (the paper's Fig. wiggle conditions): a long exposure, a video frame and the
+x-z path figure. Rerun with ``python -m hopper_mj.render.showcase [out_dir]``."""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+DEFAULT_DIR = Path("renders/showcase")
+SETTLE_S = 0.1  # skip the landing at the start of the run
+EXPOSURE_S = 2.0  # the paper's exposure
+
+
+def showcase(out_dir: str | os.PathLike = DEFAULT_DIR, *, seed: int = 0,
+             joint: str = "planar") -> list[Path]:
+    """Simulate poppy at 5.5 V for 2.1 s and write, into ``out_dir`` (each with its JSON
+    sidecar): ``poppy_5v5_exposure.png`` (a 2 s dark-room long exposure of the LED),
+    ``poppy_5v5_frame.png`` (a slow-motion video frame with the ruler and overlay) and
+    ``poppy_5v5_xz.png`` (the LED's x-z path beside the reduced model's). Returns the
+    image paths.
+
+    ``joint="planar"`` (x and z slides, as the paper's 2D picture): with the free joint
+    this run rocks up and tips over within about half a second (hopper_mj as of this
+    writing), which shows the renderer but not the paper's wiggle loops."""
+    import hopper_mj
+    from hopper_mj.render import exposure, figures, videos
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    tr = hopper_mj.simulate(substrate="poppy", voltage_v=5.5, duration_s=SETTLE_S + EXPOSURE_S,
+                            seed=seed, sample_hz=10000.0, joint=joint)
+    return [
+        exposure.long_exposure(tr, out / "poppy_5v5_exposure.png", exposure_s=EXPOSURE_S,
+                               start_s=SETTLE_S, width=1200, height=300),
+        videos.video_frame(tr, out / "poppy_5v5_frame.png", time_s=SETTLE_S + 1.0,
+                           width=640, height=360),
+        figures.xz_path_figure(tr, out / "poppy_5v5_xz.png", periods=30),
+    ]
+
+
+if __name__ == "__main__":
+    for p in showcase(sys.argv[1] if len(sys.argv) > 1 else DEFAULT_DIR):
+        print(p, f"{p.stat().st_size / 1024:.0f} KB")
