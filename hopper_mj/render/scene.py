@@ -267,7 +267,8 @@ def render_spec(
 
     The bed geom "bed" may be of any type (plane, heightfield, box, ...): its material is
     replaced by a grain texture (``bed.grain_m`` > 0) repeated once per
-    GRAIN_TEXTURE_PX / GRAIN_TEXELS grains of world length, or by the plain colour.
+    GRAIN_TEXTURE_PX / GRAIN_TEXELS grains of world length, or by the plain colour (smooth
+    substrates, and heightfields, whose relief already draws the grains).
     """
     s = spec.copy()
     g = s.visual.global_
@@ -278,16 +279,19 @@ def render_spec(
         site.group = HIDDEN_GROUP
     bed_geom = s.geom("bed")
     if bed_geom is not None and bed is not None:
-        if bed.grain_m > 0:
+        # a heightfield bed's relief already shows its grains: colour it, don't texture it
+        if bed.grain_m > 0 and bed_geom.type != mujoco.mjtGeom.mjGEOM_HFIELD:
             tile_m = GRAIN_TEXTURE_PX / GRAIN_TEXELS * bed.grain_m
             mat = _add_textured_material(s, "render_bed", grain_texture(bed.rgb),
                                          specular=0.1, shininess=0.1)
             mat.texuniform = True  # texrepeat counts tiles per metre, whatever the geom
             mat.texrepeat = [1 / tile_m, 1 / tile_m]
+            rgba = [1.0, 1.0, 1.0, 1.0]  # the texture carries the colour
         else:
             mat = s.add_material(name="render_bed", rgba=[*bed.rgb, 1.0], specular=0.3)
+            rgba = [*bed.rgb, 1.0]  # a geom's own rgba would override its material's
         bed_geom.material = mat.name
-        bed_geom.rgba = [1.0, 1.0, 1.0, 1.0]
+        bed_geom.rgba = rgba
     lamp = s.geom("led_lamp")
     if lamp is not None:
         s.add_material(name="render_led", rgba=[*led_rgb[:3], 1.0], emission=1.0,
