@@ -403,7 +403,8 @@ def generate_elevation(p, grid: Grid | None = None) -> tuple[Grid, np.ndarray]:
     if grid is None:
         grid = bed_grid(p)
     sub = paper.substrate(p.substrate)
-    rng = np.random.default_rng(np.random.SeedSequence([p.bed_seed, 0x6265_6421]))
+    seed = 0 if p.bed_seed is None else p.bed_seed  # simulate() sets it to the run's seed
+    rng = np.random.default_rng(np.random.SeedSequence([seed, 0x6265_6421]))
     d = sub.grain_diameter_m
     layers = 1 if sub.solid_base else 2
     n_grains = layers * grid.length_m * grid.width_m / (d * d * 0.866) if d > 0 else 0

@@ -77,7 +77,8 @@ class HopperParams:
 
     Bed (``bed``): "plane" (default; the limit of zero roughness) or "heightfield": packed
     grains of the substrate (``hopper_mj.bed.grain_surface``; the same ``bed_seed`` gives
-    the same bed) on a strip from x = -``bed_behind_m`` to ``bed_length_m`` - bed_behind_m,
+    the same bed; None: ``simulate``'s ``seed``) on a strip from x = -``bed_behind_m`` to
+    ``bed_length_m`` - bed_behind_m,
     ``bed_width_m`` wide, sampled every ``bed_resolution_m`` (None: 5 samples per grain
     diameter, see :attr:`resolved_bed_resolution_m`), plus a large-scale shape: uniform
     slope ``bed_slope_deg`` (positive: uphill towards +x), ripples (``ripple_wavelength_m``,
@@ -126,7 +127,7 @@ class HopperParams:
     initial_gap_m: float = 0.3e-3
     gravity_m_s2: float = paper.GRAVITY_M_S2
     bed: str = "plane"
-    bed_seed: int = 0
+    bed_seed: int | None = None
     bed_length_m: float = 0.7
     bed_width_m: float = 0.1
     bed_behind_m: float = 0.06
@@ -221,9 +222,11 @@ class HopperParams:
 
     def _check_bed(self) -> None:
         """Validate the bed options (errors name the parameter, its value and range)."""
-        if isinstance(self.bed_seed, bool) or not isinstance(self.bed_seed, int) \
-                or self.bed_seed < 0:
-            raise ValueError(f"bed_seed={self.bed_seed!r} must be a non-negative integer")
+        if self.bed_seed is not None and (isinstance(self.bed_seed, bool)
+                                          or not isinstance(self.bed_seed, int)
+                                          or self.bed_seed < 0):
+            raise ValueError(f"bed_seed={self.bed_seed!r} must be a non-negative integer or "
+                             "None (None: the run's seed)")
         half_diag = 0.5 * math.hypot(self.platform_length_m, self.platform_width_m)
         check_real("bed_width_m", self.bed_width_m, lo=2 * half_diag, hi=1.0)
         check_real("bed_behind_m", self.bed_behind_m, lo=half_diag, hi=1.0)

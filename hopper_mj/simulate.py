@@ -8,6 +8,7 @@ the record. The same inputs and seed give bit-identical results.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
@@ -196,6 +197,8 @@ def plan(params: HopperParams, *, duration_s: float, seed: int | None = 0,
         "sample_hz", sample_hz, lo=0, lo_open=True, hi=(1 + 1e-9) / params.timestep_s)
     if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or seed < 0):
         raise ValueError(f"seed={seed!r} must be a non-negative integer or None")
+    if params.bed != "plane" and params.bed_seed is None:  # the run's seed makes the bed
+        params = dataclasses.replace(params, bed_seed=0 if seed is None else seed)
     m = hm.build_model(params) if model is None else model
     dt = m.opt.timestep
     k = max(1, round(1.0 / (rate * dt)))
