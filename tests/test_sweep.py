@@ -175,3 +175,19 @@ def test_mujoco_batch_equals_mujoco_point(tmp_path):
     together = mujoco_batch(pts)
     assert json.dumps(together) == json.dumps([mujoco_point(**p) for p in pts])  # NaN-safe
     assert together[0]["speed_a_omega"] > 0 and together[0] != together[1]
+
+
+def test_sweep_on_a_dask_local_cluster(tmp_path):
+    """The optional extra: a Dask distributed executor (here a local cluster of processes)."""
+    distributed = pytest.importorskip("distributed", reason="pip install 'hopper-mj[dask]'")
+    from hopper_mj.sweep import reduced_point
+
+    pts = [dict(gamma=g, periods=15.0) for g in (5.0, 20.0, 50.0)]
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        res = run_sweep(reduced_point, pts, tmp_path / "dask", executor=client.get_executor(),
+                        progress=False)
+    local = run_sweep(reduced_point, pts, tmp_path / "local", max_workers=1, progress=False)
+    assert res.failed == 0
+    assert json.dumps(res.rows) == json.dumps(local.rows)
