@@ -143,11 +143,13 @@ def run_and_save(values: dict[str, Any], out: Path, name: str) -> tuple[Any, dic
 
     import hopper_mj
     from hopper_mj.io import write_json
+    from hopper_mj.simulate import RUN_KEYS
 
     defaults = {k: v.default for k, v in inspect.signature(hopper_mj.simulate).parameters.items()
-                if v.default is not inspect.Parameter.empty and v.default is not None}
+                if k in RUN_KEYS and v.default is not inspect.Parameter.empty
+                and v.default is not None}
     values = {**defaults, **values}
-    traj = hopper_mj.simulate(**values)
+    traj = hopper_mj.simulate(**values, progress=sys.stderr.isatty())
     metrics = traj.metrics()
     traj.save(out / f"{name}.npz")
     _write_config(out / f"{name}.toml", values, traj.params)

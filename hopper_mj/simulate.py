@@ -213,7 +213,8 @@ def plan(params: HopperParams, *, duration_s: float, seed: int | None = 0,
                    contact=None)
 
 
-def advance(plans: Sequence[RunPlan], *, nthread: int = 0, native: bool | None = None) -> None:
+def advance(plans: Sequence[RunPlan], *, nthread: int = 0, native: bool | None = None,
+            progress: bool = False) -> None:
     """Run every plan to its end, in chunks of :data:`CHUNK_STEPS` steps of mujoco.rollout.
 
     All plans must have the same number of steps and models of one size (as
@@ -222,7 +223,8 @@ def advance(plans: Sequence[RunPlan], *, nthread: int = 0, native: bool | None =
     per-step contact sensor gives the takeoff/touchdown times (the sensor reads the state
     at the start of each step); every ``steps_per_sample`` steps the state is recorded.
     Raises SimulationDiverged naming when, and what to change, on a non-finite state or a
-    rollout stopped by MuJoCo's instability check.
+    rollout stopped by MuJoCo's instability check. ``progress`` shows a bar of simulated
+    time.
     """
     from mujoco import rollout
 
@@ -236,6 +238,7 @@ def advance(plans: Sequence[RunPlan], *, nthread: int = 0, native: bool | None =
     dt = models[0].opt.timestep
     controls = np.stack([p.ctrl for p in plans])[:, None, :]
     done = 0
+    bar = _time_bar(total * dt, len(plans)) if progress else None
     with aero.installed(*models, native=native), rollout.Rollout(nthread=nthread) as pool:
         while done <= total:  # one step past the end: the sensors of the final state
             nstep = min(CHUNK_STEPS, total + 1 - done)
@@ -250,6 +253,18 @@ def advance(plans: Sequence[RunPlan], *, nthread: int = 0, native: bool | None =
                 what = ", ".join(f"{k} x{v}" for k, v in warn.items())
                 _diverged(plans[0].params, plans[0].state[0], what)
             done += nstep
+            if bar is not None:
+                bar.update(round(min(done, total) * dt - bar.n, 9))
+    if bar is not None:
+        bar.close()
+
+
+def _time_bar(total_s: float, n_runs: int):
+    from tqdm import tqdm
+
+    return tqdm(total=round(total_s, 9), unit="sim s", desc=f"simulating {n_runs} run(s)",
+                bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.3f}/{total:.3f} sim s "
+                "[{elapsed}<{remaining}]", dynamic_ncols=True)
 
 
 def _absorb(p: RunPlan, states: np.ndarray, sensors: np.ndarray, done: int, dt: float) -> None:
@@ -309,7 +324,7 @@ def finish(p: RunPlan) -> Trajectory:
 
 def run(params: HopperParams, *, duration_s: float, seed: int | None = 0,
         sample_hz: float | None = None, model: mujoco.MjModel | None = None,
-        native: bool | None = None) -> Trajectory:
+        native: bool | None = None, progress: bool = False) -> Trajectory:
     """Simulate ``params`` for ``duration_s`` and return the sampled :class:`Trajectory`.
 
     Contact transitions (takeoff/touchdown) are detected at every step; everything else is
@@ -318,20 +333,22 @@ def run(params: HopperParams, *, duration_s: float, seed: int | None = 0,
     non-finite state, naming the time and what to change.
     """
     p = plan(params, duration_s=duration_s, seed=seed, sample_hz=sample_hz, model=model)
-    advance([p], native=native)
+    advance([p], native=native, progress=progress)
     return finish(p)
 
 
 def simulate(*, duration_s: float = 0.3, seed: int | None = 0, sample_hz: float | None = None,
-             **params: Any) -> Trajectory:
+             progress: bool = False, **params: Any) -> Trajectory:
     """Build and run the hopper: ``simulate(substrate="poppy", voltage_v=5.5)``.
 
     Keywords are :class:`HopperParams` fields (substrate, voltage_v or frequency_hz, bed,
-    alpha_x, joint, drive, ...) plus ``duration_s``, ``seed`` (initial phase/height jitter;
-    None for none) and ``sample_hz``. Returns a :class:`Trajectory`.
+    alpha_x, joint, drive, ...) plus ``duration_s``, ``seed`` (initial phase/height jitter,
+    and the heightfield bed unless ``bed_seed`` is given; None for none), ``sample_hz`` and
+    ``progress`` (a bar of simulated time). Returns a :class:`Trajectory`.
     """
     fields, _ = split_kwargs(params)
-    return run(HopperParams(**fields), duration_s=duration_s, seed=seed, sample_hz=sample_hz)
+    return run(HopperParams(**fields), duration_s=duration_s, seed=seed, sample_hz=sample_hz,
+               progress=progress)
 
 
 def build_model(**params: Any) -> mujoco.MjModel:

@@ -104,3 +104,18 @@ def test_sweep_resumes(tmp_path, capsys):
     assert main(args) == 0
     assert "0 computed, 2 reused" in capsys.readouterr().out
     assert (tmp_path / "table.csv").is_file() and (tmp_path / "bifurcation_gamma.png").is_file()
+
+
+def test_ctrl_c_stops_cleanly_leaving_no_half_written_file(tmp_path):
+    import signal
+    import time
+
+    proc = subprocess.Popen([sys.executable, "-m", "hopper_mj.cli", "run", "--duration-s", "60",
+                             "--out", str(tmp_path), "--name", "long"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(4.0)  # well into the stepping
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert "interrupted" in err and "Traceback" not in err
+    assert list(tmp_path.iterdir()) == []  # nothing written, nothing half-written
