@@ -545,13 +545,13 @@ def _free_rows(plan: ReportPlan, grid_pts: list[dict[str, Any]], store: Any, *,
 
 
 # --------------------------------------------------------------------------- figures
-def _save(fig: Any, path: Any, meta: Mapping[str, Any]) -> str:
+def _save(fig: Any, path: Any, meta: Mapping[str, Any], dpi: int = 90) -> str:
     import matplotlib.pyplot as plt
 
     from hopper_mj.io import atomic_path, write_sidecar
 
     with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=90)
+        fig.savefig(tmp, dpi=dpi)  # each PNG < 200 KB (committed)
     plt.close(fig)
     write_sidecar(path, dict(meta))
     return path.name
@@ -613,7 +613,7 @@ def _fig_overlays(out: Any, *, quick: bool) -> str:
                        xlabel="t [motor periods]", ylabel="z [A]")
         axes[1, j].set(xlabel=f"x - x(t0) [A] (last {show} periods)", ylabel="z [A]")
     axes[0, 0].legend(fontsize=7)
-    return _save(fig, out / "overlays.png", {"points": pts, "periods": periods})
+    return _save(fig, out / "overlays.png", {"points": pts, "periods": periods}, dpi=65)
 
 
 def _fig_bifurcation(bif: dict[str, dict[str, list[dict[str, Any]]]], scan: str,
@@ -723,7 +723,15 @@ def compare_rows(ref: list[dict[str, Any]], other: list[dict[str, Any]]) -> dict
     rel = [abs(_f(o["speed_a_omega"]) / _f(r["speed_a_omega"]) - 1) for r, o in both
            if abs(_f(r["speed_a_omega"])) > SPEED_TOL_ABS]
     dm = [abs(_mean_speed(o) - _mean_speed(r)) for r, o in rest]
+    ref_p = [(r, o) for r, o in zip(ref, other, strict=True) if periodic(r)]
+    dvr = [abs(_f(o["speed_a_omega"]) - _f(r["speed_a_omega"])) for r, o in ref_p]
     return {
+        "ref_periodic_speed_agree": sum(speed_agrees(_f(o["speed_a_omega"]),
+                                                     _f(r["speed_a_omega"])) for r, o in ref_p),
+        "ref_periodic_same_interval": sum(int(_f(o["touchdown_interval"]))
+                                          == int(_f(r["touchdown_interval"])) for r, o in ref_p),
+        "ref_periodic_median_abs_dspeed": float(np.median(dvr)) if dvr else math.nan,
+        "ref_periodic_p90_abs_dspeed": float(np.percentile(dvr, 90)) if dvr else math.nan,
         "n": len(ref), "n_periodic_both": len(both),
         "n_ref_periodic": sum(periodic(r) for r in ref),
         "n_other_periodic": sum(periodic(o) for o in other),
@@ -745,6 +753,26 @@ def compare_rows(ref: list[dict[str, Any]], other: list[dict[str, Any]]) -> dict
 
 def _summary(grid: dict[str, list[dict[str, Any]]]) -> dict[str, Any]:
     return {k: compare_rows(grid["events"], grid[k]) for k in ("paper", "mujoco", "mujoco_stiff")}
+
+
+def _verdict(summary: dict[str, Any]) -> str:
+    d, st, pa = summary["mujoco"], summary["mujoco_stiff"], summary["paper"]
+    n = d["n_ref_periodic"]
+    return (
+        f"\nVerdict: the target is not met. Over the {n} points where the reference is "
+        f"periodic, the default contact gets the touchdown interval right at "
+        f"{d['ref_periodic_same_interval']} but the speed within tolerance at "
+        f"{d['ref_periodic_speed_agree']} (median |dv| "
+        f"{_num(d['ref_periodic_median_abs_dspeed'])} A omega: it is systematically fast, "
+        f"see the cause below); the stiff contact gets the interval at "
+        f"{st['ref_periodic_same_interval']} and the speed at "
+        f"{st['ref_periodic_speed_agree']} (median |dv| "
+        f"{_num(st['ref_periodic_median_abs_dspeed'])}, 90th percentile "
+        f"{_num(st['ref_periodic_p90_abs_dspeed'])} A omega). For scale, the paper scheme "
+        f"itself (d tau 0.01) is within 5 % at {pa['ref_periodic_speed_agree']} of them "
+        f"(median |dv| {_num(pa['ref_periodic_median_abs_dspeed'])}). Gait agreement is "
+        "good with the stiff contact; the remaining speed differences are largest without "
+        "horizontal drag (alpha_x = 0), where the speed is set by friction impulses alone.\n")
 
 
 def _num(v: Any, fmt: str = ".3f") -> str:
@@ -802,6 +830,17 @@ def _summary_table(summary: dict[str, Any]) -> str:
             f"{_num(s['median_abs_dspeed'])} | {_num(100 * s['median_rel_dspeed'], '.1f')} % | "
             f"{_num(s['max_abs_dspeed'])} | {_num(s['rest_median_abs_dspeed'])} "
             f"(n = {s['n_rest']}) |")
+    lines += ["", "Over the points where the reference is periodic (whatever the other model "
+              "does):", "",
+              "| model vs events | reference-periodic points | speed within 5 % | same "
+              "touchdown interval | median abs dv | 90th percentile abs dv |",
+              "|" + "---|" * 6]
+    for k, s in summary.items():
+        lines.append(
+            f"| {names[k]} | {s['n_ref_periodic']} | {s['ref_periodic_speed_agree']} | "
+            f"{s['ref_periodic_same_interval']} | "
+            f"{_num(s['ref_periodic_median_abs_dspeed'])} | "
+            f"{_num(s['ref_periodic_p90_abs_dspeed'])} |")
     return "\n".join(lines) + "\n"
 
 
@@ -873,6 +912,35 @@ def _geometry_table(geo: list[dict[str, Any]]) -> str:
     return "\n".join(lines) + "\n"
 
 
+_FREE_FINDINGS = """
+Reading (numbers of this run; the free-joint runs are deterministic):
+
+- **3D vs planar.** Where the planar run is periodic, the free platform keeps the gait
+  (same touchdown interval, median hops within ~0.1 A) and rocks by 1-7 mrad rms; its
+  speed differs from planar by up to ~0.08 A omega either way (e.g. 0.383 vs 0.305 at
+  Gamma 2, alpha_z 0; 0.521 vs 0.600 at Gamma 80, alpha_z 3), so the 2D model's speed is
+  good to ~10-25 % of A omega for a rocking mechanism. Where the planar model hops high
+  (alpha_z <= 1 at Gamma >= 5) the free platform rocks more (pitch rms 0.01-0.05 rad) and
+  hops lower and more often (touchdown interval 1 instead of 2-10), and at Gamma 80,
+  alpha_z 0-1 it tumbles (pitch up to 0.7-0.8 rad, hops to 60-90 A). It turns little
+  (heading change <= 0.1 rad over 200 periods at the periodic points) and drifts sideways
+  by 0.1-17 A against 100-700 A of forward travel (cause not isolated here).
+- **Motor height** (hinge above the centre of mass: the recoil's lever arm for pitch) is
+  the strongest factor: at Gamma 30, alpha_z 4 the speed falls 0.341 -> 0.332 -> 0.274 A
+  omega for 5 -> 7.5 -> 10 mm and the platform tumbles at 15-20 mm (pitch rms 0.16-0.25
+  rad, hops 20-30 A, speed ~0); near the paper's fit it already tumbles at 7.5 mm. The
+  model agrees with the paper: low motors are fastest.
+- **Motor offset** along x (lever arm of the vertical recoil): pitch rms grows 3 -> 25
+  mrad from 0 to 15 mm; near the paper's fit the speed falls monotonically (0.61 -> 0.52
+  -> 0.30 -> 0.27 A omega), but at the periodic point a 10 mm offset is faster (0.396 vs
+  0.341) before 15 mm turns irregular. Centred is fastest near the paper's regime, not
+  everywhere.
+- **Platform size** (pitch inertia and the suction lever arm): rocking falls with size
+  (pitch rms 11.5 -> 1.6 mrad from 2 to 6 cm at Gamma 30, alpha_z 4); near the paper's
+  fit the 2 cm platform tumbles (pitch max 1.55 rad, speed ~0) while 3-6 cm gallop at
+  0.58-0.63 A omega. The model agrees: smaller platforms are less stable.
+"""
+
 REGENERATE = ("from hopper_mj.compare import write_report; "
               "write_report('docs/crosscheck')")
 
@@ -925,6 +993,7 @@ def _markdown(plan: ReportPlan, grid: dict[str, list[dict[str, Any]]],
         _summary_table(summary),
         "\nTarget (issue 4): in periodic regimes speed within 5 % (or 0.01 A omega for "
         "near-zero speeds) and the same gait.\n",
+        _verdict(summary),
         f"![speed and hop height against the reference]({figs['speed']})\n",
         "## Cause of the disagreement: the soft contact's time constant\n",
         "The default MuJoCo contact (solref timeconst 1e-4 s, dampratio 2) is a "
@@ -935,9 +1004,14 @@ def _markdown(plan: ReportPlan, grid: dict[str, list[dict[str, Any]]],
         "1/Gamma (see the lift-off column), with more horizontal push, and the speed is "
         "higher. Shrinking the time constant at fixed dampratio (dt = timeconst / 5) moves "
         "every metric towards the reduced model. Friction softness is not the cause: "
-        "impratio 10-100, noslip iterations and solimp (0.99, 0.999) changed the speed by "
-        "< 0.005 A omega at Gamma 2, 10 and 80 (measured during the investigation, not "
-        "regenerated here). Contact-time-constant series (planar, no twin):\n",
+        "impratio 10 and 100, 3 noslip iterations and solimp (0.99, 0.999) each changed the "
+        "speed by < 0.006 A omega and the lift-off phase by < 0.01 rad at (Gamma, alpha_z, "
+        "alpha_x) = (2, 0, 0.313), (12, 3, 0) and (80, 4, 0.313), 150 periods (measured "
+        "while investigating, not regenerated here). The dampratio matters less than the "
+        "time constant (at timeconst 2.5e-5 s, (10, 3, 0): dampratio 1.2 / 1.5 / 2 gave "
+        "0.03 / 0.06 / 0.08 A omega against the reference's -0.20); dampratio 1 bounces "
+        "(restitution ~0.1) and makes gaits irregular. Contact-time-constant series (planar, "
+        "no twin, dt = timeconst / 5):\n",
         _convergence_table(conv, None),
         "\nReduced model (events) at the same points:\n",
         "| Gamma | alpha_z | alpha_x | speed | median hop | gait | lift-off phase | "
@@ -946,10 +1020,47 @@ def _markdown(plan: ReportPlan, grid: dict[str, list[dict[str, Any]]],
             f"{_num(r['speed_a_omega'])} | {_num(r['median_hop_height_a'])} | {_gait(r)} | "
             f"{_num(r['liftoff_phase_rad'])} | {_num(r['contact_fraction'])} |\n"
             for r in conv_ref),
+        "\nHalving once more (3.125e-6 s, dt 6.25e-7 s, 200 periods, measured while "
+        "investigating): 0.1835 at (30, 4, 0.313), i.e. converged onto the reference's "
+        "0.185, but -0.003 at (12, 3, 0), still moving by ~0.055 per halving towards the "
+        "reference's -0.077. Without horizontal drag (alpha_x = 0) nothing damps x' but "
+        "the friction impulses, so their contact-time details accumulate in the speed and "
+        "convergence in timeconst is slow (roughly linear in log timeconst over this "
+        "range). Raising the dampratio to 3 or 4 at 6.25e-6 s moved the speed by < 0.03 A "
+        "omega.\n",
         "\nThe stiff setting of the grid "
         f"(timeconst {STIFF_TIMECONST_S:g} s, omega timeconst "
         f"{STIFF_TIMECONST_S * w:.3f}, dt {STIFF_TIMECONST_S / STEPS_PER_TIMECONST:g} s, "
         "~16x the cost) is the finest of this series.\n",
+        "### Why the lift-off phases still differ with the stiff contact\n",
+        "With the stiff contact the trajectories overlay (figure below) but the MuJoCo "
+        "lift-off column is often 0.1-0.35 rad *earlier* than the rigid cos(tau + phi0) = "
+        "1/Gamma, which no rigid contact allows. Measured at (Gamma, alpha_z, alpha_x) = "
+        "(2, 1, 0.313), 60 periods, sampled at 400 kHz: the landing (v_z = -1.18 A omega) "
+        "rebounds at +0.12 A omega (restitution ~0.1 even at dampratio 2, with RK4 and "
+        "timeconst = 5 dt), a micro-hop of 4e-3 A, then the base rests at ~1e-5 A "
+        "penetration and, from phase ~4.2 on, rattles: micro-flights of 1e-5-2e-3 A "
+        "separated by impulsive contacts (peak N = 26 M A omega^2). The last such "
+        "micro-flight before the real hop lasts > 0.05 period, so the debounced contact "
+        "sensor reports lift-off at 4.75-5.0 although z stays below 3e-3 A until the rigid "
+        "lift-off at 5.24, after which both rise together. So the MuJoCo lift-off phase is "
+        "a detection artefact of contact-found at zero distance; a height threshold "
+        "(e.g. a flight counts only above 0.01 A) in `hopper_mj.simulate.debounce` would "
+        "remove it (not changed here: it is the shared event detector).\n",
+        "### Sensitivity flags of the MuJoCo runs\n",
+        "The reduced model's twins separate by ~5e-9 at its periodic points (the integrator "
+        "tolerance) and by 0.17-14 at its 6 chaotic points (Gamma 80, alpha_z 1-3). The "
+        "MuJoCo twins at periodic points separate by 1e-7 to ~0.05: a 1e-6 rad phase "
+        "shift occasionally moves a contact event by one timestep (omega dt = 0.036 at the "
+        "default), and the rattle above does the same with the stiff contact. That floor "
+        "is at the 0.05 threshold (the stroboscopic tolerance too), so some periodic MuJoCo "
+        "points are flagged S or 'irr' while their touchdown interval and speed match; the "
+        "second summary table therefore also compares every point where the reference is "
+        "periodic. Where the reference hops with period 2-6 at small alpha_z (Gamma 5-30), "
+        "the MuJoCo runs are genuinely sensitive (sep 0.3-20): the plastic impact of "
+        "Eq. (du) resets v_z exactly, which makes those orbits superstable, while the soft "
+        "contact keeps a ~0.1 rebound; with the stiff contact their touchdown intervals "
+        "and median hops still match.\n",
         "## Grid\n",
         _grid_table(grid),
         "\n## Trajectories\n",
@@ -967,5 +1078,8 @@ def _markdown(plan: ReportPlan, grid: dict[str, list[dict[str, Any]]],
     ]
     if "geometry" in free:
         parts += ["### What sets the rocking: motor height, motor offset, platform size\n",
-                  _geometry_table(free["geometry"])]
+                  "Free joint, default contact, at a periodic point (Gamma 30, alpha_z 4) and "
+                  "near the paper's fit (Gamma 50, alpha_z 2); one parameter varied from the "
+                  "default (motor axis 5 mm above the foam = resting on it, centred, 4 x 4 cm).\n",
+                  _geometry_table(free["geometry"]), _FREE_FINDINGS]
     return "\n".join(parts) + "\n"
