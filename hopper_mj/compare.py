@@ -232,21 +232,26 @@ def _phases_after(touchdowns_tau: np.ndarray, phi0: float, after_tau: float,
 
 
 # --------------------------------------------------------------------------- sweep points
-DEFAULT_TIMECONST_S = HopperParams().solref_timeconst_s
+DEFAULT_TIMECONST_S = HopperParams().resolved_solref_timeconst_s
+"""The project's default contact on the cross-check's bed (poppy seeds: the granular-bed
+compliance, reduced.paper.GRANULAR_CONTACT_TIMECONST_S)."""
 STIFF_TIMECONST_S = 6.25e-6
 """The stiff contact of the cross-check: omega timeconst = 0.011 (1/16 of the default)."""
 STEPS_PER_TIMECONST = 5
-"""timestep_s = solref_timeconst_s / 5, as the default (1e-4 s, 2e-5 s)."""
+"""timestep_s = solref_timeconst_s / 5 for contacts stiffer than 1e-4 s (the solid-bed
+default, with dt 2e-5 s); softer contacts keep dt = 2e-5 s."""
 METRIC_KEYS = ("speed_a_omega", "median_hop_height_a", "max_hop_height_a", "n_flights",
                "touchdown_interval", "gait_period", "contact_fraction", "liftoff_phase_rad")
 GEOMETRY_KEYS = ("motor_height_m", "motor_offset_x_m", "platform_size_m")
 
 
 def contact_overrides(timeconst_s: float) -> dict[str, float]:
-    """HopperParams overrides of a soft contact with time constant ``timeconst_s`` (dt =
-    timeconst / :data:`STEPS_PER_TIMECONST`, the default's ratio; dampratio unchanged)."""
+    """HopperParams overrides of a soft contact with time constant ``timeconst_s``: dt =
+    timeconst / :data:`STEPS_PER_TIMECONST`, but never coarser than the default timestep
+    (2e-5 s: omega dt = 0.036); dampratio unchanged."""
     tc = check_real("contact_timeconst_s", timeconst_s, lo=1e-6, hi=1e-3)
-    return {"solref_timeconst_s": tc, "timestep_s": tc / STEPS_PER_TIMECONST}
+    dt = min(HopperParams().timestep_s, tc / STEPS_PER_TIMECONST)
+    return {"solref_timeconst_s": tc, "timestep_s": dt}
 
 
 def _geometry_overrides(motor_height_m: float | None, motor_offset_x_m: float,
@@ -967,8 +972,9 @@ def _markdown(plan: ReportPlan, grid: dict[str, list[dict[str, Any]]],
         f"{1e3 * hp.amplitude_m:g} mm and motor frequency f = {hp.resolved_frequency_hz:g} Hz "
         f"(omega = {w:.1f} rad/s, A omega = {100 * hp.amplitude_m * w:.1f} cm/s); gravity is "
         "set to g = A omega^2 / Gamma (481 m/s^2 at Gamma 2, 12.0 m/s^2 at Gamma 80). So the "
-        f"timestep ({hp.timestep_s:g} s, omega dt = {w * hp.timestep_s:.3f}), the contact time "
-        f"constant (omega timeconst = {w * hp.solref_timeconst_s:.3f}) and the penetration "
+        f"timestep ({hp.timestep_s:g} s, omega dt = {w * hp.timestep_s:.3f}), the contact "
+        f"time constant (omega timeconst = {w * hp.resolved_solref_timeconst_s:.3f}) and the "
+        "penetration "
         "in units of A are the same functions of the dimensionless state at every Gamma: "
         "Gamma is the only number that changes along a grid row. Keeping g and choosing f "
         "instead would change omega dt and omega timeconst ~6x between Gamma 2 and 80, "

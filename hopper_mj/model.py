@@ -39,6 +39,7 @@ CANONICAL_FILES = {"hopper.xml": False, "scene_plane.xml": True}  # file -> with
 PLATFORM, ROOT, BASE, MOTOR, ROTOR = "platform", "root", "base", "motor", "rotor"
 HINGE, ACTUATOR, LED_SITE, LED_GEOM = "rotor_hinge", "rotor_drive", "led", "led_lamp"
 KEYFRAME = "start"
+IMPRATIO = 10.0  # frictional-to-normal impedance ratio (see build_spec)
 CONTACT_SENSOR = "bed_contact"
 CONTACT_SPHERE = "contact_{}"  # base_contact="spheres": contact_0 ... contact_{n*n-1}
 
@@ -134,11 +135,15 @@ def build_spec(params: HopperParams | None = None, *, scene: bool = True) -> muj
     opt.timestep = p.timestep_s
     opt.integrator = mujoco.mjtIntegrator.mjINT_RK4  # conserves momentum; see the drive
     opt.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    # Friction as stiff as Coulomb's rule: with impratio 1 the soft granular-bed contact lets
+    # the base slide under the motor's 285 Hz load at |F_t| = 0.60 N (mu = 0.7; MuJoCo issue
+    # #2638's kind of slip); impratio 10 restores |F_t| = mu N exactly (tests/test_simulate).
+    opt.impratio = IMPRATIO
     # Cold-started constraint solver: each step depends on the state alone, so a run split
     # into chunks (mujoco.rollout) or replayed from a saved state is bit-identical.
     opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_WARMSTART)
     opt.gravity = [0.0, 0.0, -p.gravity_m_s2]
-    solref = (p.solref_timeconst_s, p.solref_dampratio)
+    solref = (p.resolved_solref_timeconst_s, p.solref_dampratio)
     lay = Layout.of(p)
 
     spec.add_material(name="foam", rgba=[0.95, 0.55, 0.65, 1.0])

@@ -45,10 +45,12 @@ CONTACT_SPHERE_RADIUS_GRAINS = 0.5  # default sphere radius, in grain diameters
 
 DEFAULT_VOLTAGE_V = 5.5  # the paper's fastest case, 285 Hz (Sec. 2)
 
-# alpha_x (Eq. ax), tuned on poppy seeds at 5.5 V so the free-joint model moves at the
-# measured 30 cm/s (0.57 A omega, Sec. 4.1), as the paper tuned it for the 2D model.
-# How: docs/mujoco_model.md, "Tuning alpha_x"; regenerate with hopper_mj.simulate.tune_alpha_x.
-ALPHA_X_TUNED = 0.3
+# alpha_x (Eq. ax), tuned on poppy seeds at 5.5 V so the free-joint model on the plane bed
+# moves at the measured 30 cm/s (= 0.558 A omega with A omega = 53.7 cm/s; the paper's
+# 0.57 uses A omega = 52, Sec. 4.1), as the paper tuned it for the 2D model: bisection
+# gives 1.111 (0.5585 A omega, seed 0, 0.4 s). How: docs/mujoco_model.md, "Tuning alpha_x";
+# regenerate with hopper_mj.simulate.tune_alpha_x().
+ALPHA_X_TUNED = 1.11
 
 
 @dataclass(frozen=True)
@@ -65,7 +67,8 @@ class HopperParams:
     ``mass_kg`` (tape, foam blocks, wires, resistor) in two mounting blocks beside the motor.
 
     Contact: Coulomb friction ``mu`` (Sec. 2: mu_s ~ 0.7), soft-contact ``solref`` =
-    (``solref_timeconst_s``, ``solref_dampratio``); ``timestep_s``.
+    (``solref_timeconst_s``, ``solref_dampratio``), the time constant None: the bed's
+    compliance (:attr:`resolved_solref_timeconst_s`); ``timestep_s``.
 
     Suction and drag (Eqs. az, ax, z3): ``alpha_z`` (None: Eq. alphaz_meas from the
     substrate), ``alpha_x``, cutoff height ``h_m`` in units of A, ``cutoff`` law
@@ -112,7 +115,7 @@ class HopperParams:
     led_mass_kg: float = 0.05e-3
     mu: float = paper.STATIC_FRICTION
     timestep_s: float = 2.0e-5
-    solref_timeconst_s: float = 1.0e-4
+    solref_timeconst_s: float | None = None
     solref_dampratio: float = 2.0
     alpha_z: float | None = None
     alpha_x: float = ALPHA_X_TUNED
@@ -174,8 +177,9 @@ class HopperParams:
         check_real("led_mass_kg", self.led_mass_kg, lo=0, lo_open=True, hi=self.mass_kg)
         check_real("mu", self.mu, lo=0, hi=5)
         check_real("timestep_s", self.timestep_s, lo=1e-7, hi=1e-3)
-        check_real("solref_timeconst_s", self.solref_timeconst_s, lo=2 * self.timestep_s,
-                   hi=1.0)
+        if self.solref_timeconst_s is not None:
+            check_real("solref_timeconst_s", self.solref_timeconst_s, lo=2 * self.timestep_s,
+                       hi=1.0)
         check_real("solref_dampratio", self.solref_dampratio, lo=0, lo_open=True, hi=100)
         if self.alpha_z is not None:
             check_real("alpha_z", self.alpha_z, lo=0, hi=1e3)
@@ -340,6 +344,19 @@ class HopperParams:
 
         return physics.acceleration_parameter(self.amplitude_m, self.resolved_frequency_hz,
                                               self.gravity_m_s2)
+
+    @property
+    def resolved_solref_timeconst_s(self) -> float:
+        """The contact time constant: ``solref_timeconst_s`` if given, else the bed's
+        compliance: on a plane bed the substrate's (``reduced.paper.Substrate.
+        contact_timeconst_s``: 5e-4 s for a loose granular bed, whose yielding grain layer
+        the plane stands for; 1e-4 s on glass and sandpaper); on a heightfield, whose
+        geometry resolves the grains themselves, the solid-bed 1e-4 s."""
+        if self.solref_timeconst_s is not None:
+            return self.solref_timeconst_s
+        if self.bed != "plane":
+            return paper.SOLID_CONTACT_TIMECONST_S
+        return paper.substrate(self.substrate).contact_timeconst_s
 
     @property
     def resolved_alpha_z(self) -> float:

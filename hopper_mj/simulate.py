@@ -24,6 +24,7 @@ from hopper_mj.bed import BedSurface, height_above_bed_m
 from hopper_mj.errors import SimulationDiverged
 from hopper_mj.params import FIELDS, HopperParams
 from hopper_mj.trajectory import Trajectory
+from reduced import paper
 from reduced.validate import check_real
 
 DEFAULT_SAMPLE_HZ = 10_000.0  # >= 35 samples per motor period at 285 Hz; 10x a 1000 fps video
@@ -109,18 +110,12 @@ def _warnings(d: mujoco.MjData) -> dict[str, int]:
 
 
 def _check(d: mujoco.MjData, p: HopperParams) -> None:
-    """SimulationDiverged on any MuJoCo warning or a non-finite state."""
+    """SimulationDiverged on any MuJoCo warning or a non-finite state of ``d``."""
     warn = _warnings(d)
     finite = np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()
     if warn or not finite:
         what = ", ".join(f"{k} x{v}" for k, v in warn.items()) or "non-finite state"
-        raise SimulationDiverged(
-            f"the MuJoCo run went wrong at t = {d.time:.6g} s ({what}) with timestep_s="
-            f"{p.timestep_s:g}, solref_timeconst_s={p.solref_timeconst_s:g}; try a smaller "
-            f"timestep_s (e.g. {p.timestep_s / 2:g}) or a larger solref_timeconst_s (keep "
-            f">= 5 timesteps)",
-            time_s=float(d.time),
-        )
+        _diverged(p, float(d.time), what)
 
 
 def debounce(takeoffs: Sequence[float], touchdowns: Sequence[float], min_flight_s: float
@@ -296,7 +291,7 @@ def _diverged(params: HopperParams, time_s: float,
     raise SimulationDiverged(
         f"the MuJoCo run went unstable at t = {time_s:.6g} s ({what})"
         f" with timestep_s={params.timestep_s:g}, solref_timeconst_s="
-        f"{params.solref_timeconst_s:g}; try a smaller timestep_s (e.g. "
+        f"{params.resolved_solref_timeconst_s:g}; try a smaller timestep_s (e.g. "
         f"{params.timestep_s / 2:g}) or a larger solref_timeconst_s (keep >= 5 timesteps)",
         time_s=float(time_s),
     )
@@ -403,7 +398,13 @@ def markdown_table(rows: Sequence[dict[str, Any]]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def tune_alpha_x(target_speed_a_omega: float = 0.57, *, lo: float = 0.0, hi: float = 2.0,
+MEASURED_SPEED_A_OMEGA = paper.MEASURED_SPEED_POPPY_5V5_M_S / (
+    paper.RECOIL_AMPLITUDE_M * 2 * math.pi * paper.FREQUENCY_AT_VOLTAGE_HZ[5.5])
+"""The paper's 30 cm/s on poppy seeds at 5.5 V in units of A omega (0.558)."""
+
+
+def tune_alpha_x(target_speed_a_omega: float = MEASURED_SPEED_A_OMEGA, *, lo: float = 0.9,
+                 hi: float = 1.2,
                  iterations: int = 8, duration_s: float = 0.4, seed: int = 0,
                  **params: Any) -> tuple[float, list[tuple[float, float]]]:
     """Bisect alpha_x so the speed (A omega) meets the target (default poppy, 5.5 V).

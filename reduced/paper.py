@@ -84,9 +84,26 @@ class Substrate:
     color_rgb: tuple[float, float, float]
 
     @property
+    def contact_timeconst_s(self) -> float:
+        """The 3D model's soft-contact time constant for this bed (not a number of the
+        paper): loose granular beds yield, solid ones (glass, sandpaper) barely do. See
+        GRANULAR_CONTACT_TIMECONST_S."""
+        return SOLID_CONTACT_TIMECONST_S if self.solid_base else GRANULAR_CONTACT_TIMECONST_S
+
+    @property
     def slope_m_s_pa(self) -> float:
         return slope_si(self.slope_cm_s_pa)
 
+
+GRANULAR_CONTACT_TIMECONST_S = 5.0e-4
+"""Contact compliance of a loose granular bed under the foam base, as a MuJoCo solref time
+constant (dampratio 2). Ours, not the paper's: the paper's 2D model lands plastically
+(Eq. du, the rigid limit). Chosen because it reproduces the photographed gait (one
+touchdown per motor period within ~2 A, ~30 cm/s at 5.5 V on poppy seeds; Sec. 2) while the
+stiff limit makes the free 3D platform rock and tumble; its peak penetration is ~28 um =
+0.09 A = 0.05 poppy-seed diameters. Measurements: docs/mujoco_model.md."""
+SOLID_CONTACT_TIMECONST_S = 1.0e-4
+"""Contact time constant on solid beds (glass plate, sandpaper): 5 timesteps of 2e-5 s."""
 
 SUBSTRATES = MappingProxyType(
     {
