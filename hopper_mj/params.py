@@ -348,14 +348,10 @@ class HopperParams:
     @property
     def resolved_solref_timeconst_s(self) -> float:
         """The contact time constant: ``solref_timeconst_s`` if given, else the bed's
-        compliance: on a plane bed the substrate's (``reduced.paper.Substrate.
-        contact_timeconst_s``: 5e-4 s for a loose granular bed, whose yielding grain layer
-        the plane stands for; 1e-4 s on glass and sandpaper); on a heightfield, whose
-        geometry resolves the grains themselves, the solid-bed 1e-4 s."""
+        compliance, ``reduced.paper.Substrate.contact_timeconst_s`` (5e-4 s for a loose
+        granular bed, plane or heightfield; 1e-4 s on glass and sandpaper)."""
         if self.solref_timeconst_s is not None:
             return self.solref_timeconst_s
-        if self.bed != "plane":
-            return paper.SOLID_CONTACT_TIMECONST_S
         return paper.substrate(self.substrate).contact_timeconst_s
 
     @property

@@ -199,7 +199,12 @@ REST_TOLERANCE_D = {"poppy": 0.1, "cornmeal": 0.1, "sandpaper": 0.1, "glass": 0.
 def rest_check(substrate: str, duration_s: float) -> dict[str, float]:
     """Rest the platform on a level bed for duration_s, vibrating gently (20 Hz, Gamma
     0.48 < 1: it never lifts off), and measure where it sits."""
+    # The contact representation (spheres on the hfield: no sinking, no fall-through, no
+    # 50-contact strip) is tested with the solid-bed contact; the granular compliance of
+    # the default (5e-4 s) lowers the resting base by a further ~0.02 d on poppy seeds by
+    # design (docs/heightfield.md).
     p = HopperParams(substrate=substrate, frequency_hz=20.0, initial_gap_m=0.0,
+                     solref_timeconst_s=paper.SOLID_CONTACT_TIMECONST_S,
                      bed="heightfield", bed_length_m=0.1, bed_width_m=0.06, bed_behind_m=0.03)
     m = hm.build_model(p)
     tr = run(p, duration_s=duration_s, seed=0, model=m, sample_hz=100.0)
