@@ -21,6 +21,13 @@ from hopper_mj.batch import simulate_many
 from hopper_mj.io import atomic_write_bytes
 
 CASES: tuple[tuple[str, float, float], ...] = (
+    ("planar", 4e-5, 5e-4),
+    ("planar", 2e-5, 5e-4),  # the default on granular plane beds
+    ("planar", 1e-5, 5e-4),
+    ("free", 4e-5, 5e-4),
+    ("free", 2e-5, 5e-4),  # the default on granular plane beds
+    ("free", 1e-5, 5e-4),
+    ("free", 5e-6, 5e-4),
     ("planar", 4e-5, 2e-4),
     ("planar", 2e-5, 1e-4),
     ("planar", 1e-5, 1e-4),
@@ -32,7 +39,8 @@ CASES: tuple[tuple[str, float, float], ...] = (
     ("free", 1e-5, 5e-5),
     ("free", 5e-6, 5e-5),
 )
-"""(joint, timestep_s, solref_timeconst_s); timeconst >= 5 timesteps throughout."""
+"""(joint, timestep_s, solref_timeconst_s): the granular-bed default (5e-4 s) at four
+timesteps, then the stiffer solid-bed contact and beyond; timeconst >= 5 timesteps."""
 
 
 def pitch_rad(quat: np.ndarray) -> np.ndarray:

@@ -99,9 +99,10 @@ GRANULAR_CONTACT_TIMECONST_S = 5.0e-4
 """Contact compliance of a loose granular bed under the foam base, as a MuJoCo solref time
 constant (dampratio 2). Ours, not the paper's: the paper's 2D model lands plastically
 (Eq. du, the rigid limit). Chosen because it reproduces the photographed gait (one
-touchdown per motor period within ~2 A, ~30 cm/s at 5.5 V on poppy seeds; Sec. 2) while the
-stiff limit makes the free 3D platform rock and tumble; its peak penetration is ~28 um =
-0.09 A = 0.05 poppy-seed diameters. Measurements: docs/mujoco_model.md."""
+touchdown per motor period within ~2 A, ~30 cm/s at 5.5 V on poppy seeds; Sec. 2) robustly
+and converged in the timestep, while with stiffer contacts the free 3D platform is marginal
+(it rocks up and tumbles at some resolutions); its peak penetration is ~17 um = 0.06 A =
+0.03 poppy-seed diameters. Measurements: docs/mujoco_model.md."""
 SOLID_CONTACT_TIMECONST_S = 1.0e-4
 """Contact time constant on solid beds (glass plate, sandpaper): 5 timesteps of 2e-5 s."""
 
