@@ -189,11 +189,20 @@ def _footprint_error_m(p: HopperParams, bed: BedSurface, pos: np.ndarray, quat: 
     return float(np.max(bed_height_m(bed, w[:, :2]) - w[:, 2]))
 
 
-# monodisperse beds meet the 0.1 d criterion against the single highest grain under the base;
-# polydisperse ones (millet 1.7-2.2 mm, salt 0.25-0.5 mm) rest on the highest grains their
-# 5 x 5 spheres find, which can be lower than the tallest grain between them
-REST_TOLERANCE_D = {"poppy": 0.1, "cornmeal": 0.1, "sandpaper": 0.1, "glass": 0.1,
-                    "millet": 0.3, "salt": 0.6}
+# The criterion: the base sits within 0.1 grain diameters of the highest grain tops
+# under it. Monodisperse beds meet it; the polydisperse ones do not yet: their tallest grains
+# can stand between the 6 x 6 contact spheres (known failures, kept strict so that a fix
+# shows up; the numbers are in docs/heightfield.md).
+REST_TOLERANCE_D = 0.1
+KNOWN_REST_FAILURES = {
+    "millet": "1.7-2.2 mm grains: the tallest stands 0.20-0.24 d above the underside",
+    "salt": "0.25-0.5 mm grains: the tallest stands 0.64 d above it and the base sinks 0.06 d",
+}
+
+
+def _substrates(names):
+    return [pytest.param(n, marks=pytest.mark.xfail(strict=True, reason=KNOWN_REST_FAILURES[n]))
+            if n in KNOWN_REST_FAILURES else n for n in names]
 
 
 def rest_check(substrate: str, duration_s: float) -> dict[str, float]:
@@ -221,7 +230,7 @@ def rest_check(substrate: str, duration_s: float) -> dict[str, float]:
 
 
 def _assert_rests(substrate: str, r: dict[str, float]) -> None:
-    tol = REST_TOLERANCE_D[substrate]
+    tol = REST_TOLERANCE_D
     assert r["err_max_d"] < tol  # no grain stands above the underside by more than tol d
     assert r["err_min_d"] > -0.05  # and it does not float: it touches the highest tops
     assert abs(r["z_drift_d"]) < 0.02  # no sinking (the second half of the rest)
@@ -230,13 +239,13 @@ def _assert_rests(substrate: str, r: dict[str, float]) -> None:
     assert np.radians(r["tilt_max_deg"]) * 0.5 * 0.04 < (tol + 0.05) * r["d"]
 
 
-@pytest.mark.parametrize("substrate", ["poppy", "millet"])
+@pytest.mark.parametrize("substrate", _substrates(["poppy", "cornmeal", "millet"]))
 def test_platform_rests_on_the_grain_tops_short(substrate):
     _assert_rests(substrate, rest_check(substrate, 0.3))
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("substrate", list(paper.SUBSTRATES))
+@pytest.mark.parametrize("substrate", _substrates(list(paper.SUBSTRATES)))
 def test_platform_rests_on_the_grain_tops_10s(substrate):
     _assert_rests(substrate, rest_check(substrate, 10.0))
 
