@@ -23,13 +23,10 @@ def reduced_path(params: Any, periods: float) -> tuple[np.ndarray, np.ndarray, n
     """(tau, x, z) of ``reduced.simulate`` (units 1/omega and A) for the trajectory's
     parameters, or None when they cannot be mapped onto ReducedParams."""
     import reduced
+    from hopper_mj.compare import reduced_params_for  # the one mapping 3D -> 2D
 
     try:
-        rp = reduced.ReducedParams(
-            gamma=float(params.gamma), alpha_z=float(params.resolved_alpha_z),
-            alpha_x=float(params.alpha_x), h_m=float(params.h_m), mu_s=float(params.mu),
-            cutoff=str(params.cutoff),
-        )
+        rp = reduced_params_for(params)
     except (AttributeError, TypeError, ValueError):
         return None
     run = reduced.simulate(rp, periods=periods, dtau=0.01)
