@@ -4,7 +4,9 @@ Prints, for the default model (poppy seeds, 5.5 V, free joint, RK4, so the passi
 callback runs 4 times per step):
   - per-step cost: the bare MuJoCo step (no callback: the floor), with the native (C)
     suction callback, with the Python reference callback, and the full recorded run
-    (hopper_mj.simulate), each with its ratio to the bare step and real-time factor;
+    (hopper_mj.simulate), each with its ratio to the bare step and real-time factor; as
+    free runs (whose dynamics differ: no suction changes the contacts) and like for like,
+    one step from each of the same recorded states;
   - batch throughput: N simulations through hopper_mj.batch on 1 and on 2 threads
     (native callback), and their ratio.
 Wall-clock medians of interleaved repeats, all in this one process; timings are noisy on a
@@ -20,6 +22,7 @@ import statistics
 import time
 
 import mujoco
+import numpy as np
 
 from hopper_mj import aero, simulate
 from hopper_mj.batch import plans_for
@@ -41,6 +44,41 @@ def time_steps(model: mujoco.MjModel, n: int, callback: str) -> float:
         t0 = time.perf_counter()
         mujoco.mj_step(model, d, nstep=n)
         return time.perf_counter() - t0
+
+
+def time_from_states(model: mujoco.MjModel, states, callback: str) -> float:
+    """Seconds for one mj_step from each recorded state (the same states, so the same
+    contacts, with and without the callback: a like-for-like per-step cost)."""
+    d = mujoco.MjData(model)
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+
+    def loop() -> float:
+        t0 = time.perf_counter()
+        for st in states:
+            mujoco.mj_setState(model, d, st, spec)
+            mujoco.mj_step(model, d)
+        return time.perf_counter() - t0
+
+    if callback == "none":
+        return loop()
+    with aero.installed(model, native=callback == "native"):
+        return loop()
+
+
+def recorded_states(model: mujoco.MjModel, n: int):
+    """n full states along a native-callback run of the model (every 5th step)."""
+    from hopper_mj.simulate import STATE_SPEC
+
+    d = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, d, model.key(KEYFRAME).id)
+    out = []
+    with aero.installed(model, native=True):
+        for _ in range(n):
+            mujoco.mj_step(model, d, nstep=5)
+            st = np.empty(mujoco.mj_stateSize(model, STATE_SPEC))
+            mujoco.mj_getState(model, d, st, STATE_SPEC)
+            out.append(st)
+    return out
 
 
 def time_batch(n_sims: int, duration_s: float, nthread: int) -> float:
@@ -73,6 +111,12 @@ def main() -> None:
         simulate(duration_s=args.steps * dt, seed=0)
         samples["hopper_mj.simulate (recorded run)"].append(time.perf_counter() - t0)
     rows = {k: statistics.median(v) for k, v in samples.items()}
+    states = recorded_states(m, 4000)
+    same: dict[str, list[float]] = {k: [] for k in kinds}
+    for _ in range(args.repeats):
+        for name, cb in kinds.items():
+            same[name].append(time_from_states(m, states, cb))
+    like = {k: statistics.median(v) for k, v in same.items()}
     bare = rows["bare mj_step (no callback)"]
     dur = args.steps * dt
     print(f"model: poppy 5.5 V, joint={p.joint}, RK4, dt={dt:g} s, {args.steps} steps "
@@ -82,6 +126,12 @@ def main() -> None:
         us = 1e6 * sec / args.steps
         print(f"{name:36s} {us:9.2f} {args.steps / sec:10.0f} {dur / sec:10.3f} "
               f"{sec / bare:7.3f}")
+
+    lb = like["bare mj_step (no callback)"]
+    print(f"\nlike for like: one step from each of {len(states)} states of a suction run "
+          "(same contacts with and without the callback)")
+    for name, sec in like.items():
+        print(f"{name:36s} {1e6 * sec / len(states):9.2f} us/step {sec / lb:7.3f} x bare")
 
     one, two = [], []
     for _ in range(max(1, args.repeats // 2)):

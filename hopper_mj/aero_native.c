@@ -11,6 +11,7 @@
 // loader checks the two agree on every model before installing this one.
 
 #include <math.h>
+#include <string.h>
 
 #include <mujoco/mujoco.h>
 
@@ -68,7 +69,14 @@ static mjtNum bed_height(const mjModel* m, int bed, mjtNum x, mjtNum y, int* ok)
 
 // The law's parameters of model m, or NULL if it has none (or a malformed field).
 static const mjtNum* law_params(const mjModel* m, int* n_patch) {
-  int id = mj_name2id(m, mjOBJ_NUMERIC, kNumericName);
+  // A linear scan of the (few) numeric fields: cheaper per call than mj_name2id here.
+  int id = -1;
+  for (int i = 0; i < m->nnumeric; i++) {
+    if (strcmp(m->names + m->name_numericadr[i], kNumericName) == 0) {
+      id = i;
+      break;
+    }
+  }
   if (id < 0) return NULL;
   int size = m->numeric_size[id];
   const mjtNum* p = m->numeric_data + m->numeric_adr[id];
