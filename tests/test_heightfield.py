@@ -175,6 +175,15 @@ def test_heightfield_model_structure_and_rebuild():
     assert plane.nhfield == 0 and plane.geom_contype[plane.geom(hm.BASE).id] == 1
 
 
+def _footprint_relief_m(p: HopperParams, bed: BedSurface, pos: np.ndarray, n: int = 161
+                        ) -> float:
+    """Range (max - min) of the bed's height under the level footprint of the base at pos."""
+    u = np.linspace(-0.5 * p.platform_length_m, 0.5 * p.platform_length_m, n) + pos[0]
+    v = np.linspace(-0.5 * p.platform_width_m, 0.5 * p.platform_width_m, n) + pos[1]
+    h = bed_height_m(bed, np.stack(np.meshgrid(u, v, indexing="ij"), -1).reshape(-1, 2))
+    return float(h.max() - h.min())
+
+
 def _footprint_error_m(p: HopperParams, bed: BedSurface, pos: np.ndarray, quat: np.ndarray,
                        n: int = 161) -> float:
     """max over the base's underside of (bed height - underside height): > 0 where grains
@@ -226,7 +235,7 @@ def rest_check(substrate: str, duration_s: float) -> dict[str, float]:
     z = tr.pos_m[late, 2]
     return {"err_max_d": err.max() / d, "err_min_d": err.min() / d, "tilt_max_deg": tilt.max(),
             "z_drift_d": (z[-1] - z[0]) / d, "in_contact": float(np.mean(tr.in_contact[late])),
-            "d": d}
+            "d": d, "relief_d": _footprint_relief_m(p, bed, tr.pos_m[-1]) / d}
 
 
 def _assert_rests(substrate: str, r: dict[str, float]) -> None:
@@ -236,7 +245,9 @@ def _assert_rests(substrate: str, r: dict[str, float]) -> None:
     assert abs(r["z_drift_d"]) < 0.02  # no sinking (the second half of the rest)
     assert r["in_contact"] > 0.9  # resting (the soft contacts of a rocking rest chatter)
     # no spurious tipping: at most the tilt the highest grains' heights allow
-    assert np.radians(r["tilt_max_deg"]) * 0.5 * 0.04 < (tol + 0.05) * r["d"]
+    # no spurious tipping: the base's ends differ in height by no more than the relief of the
+    # bed under it (the grain tops it can rest on) allows, plus the resting tolerance
+    assert np.radians(r["tilt_max_deg"]) * 0.04 < (r["relief_d"] + tol) * r["d"]
 
 
 @pytest.mark.parametrize("substrate", _substrates(["poppy", "cornmeal", "millet"]))
