@@ -3,14 +3,16 @@
 Prints, for the default model (poppy seeds, 5.5 V, free joint, RK4, so the passive
 callback runs 4 times per step):
   - per-step cost: the bare MuJoCo step (no callback: the floor), with the native (C)
-    suction callback, with the Python reference callback, and the full recorded run
+    suction callback, with the native law evaluated but not applied ("dry": the callback's
+    own cost, without the extra constraint-solver work the suction's forces cause), with
+    the Python reference callback, and the full recorded run
     (hopper_mj.simulate), each with its ratio to the bare step and real-time factor; as
     free runs (whose dynamics differ: no suction changes the contacts) and like for like,
     one step from each of the same recorded states;
   - batch throughput: N simulations through hopper_mj.batch on 1 and on 2 threads
     (native callback), and their ratio.
-Wall-clock medians of interleaved repeats, all in this one process; timings are noisy on a
-shared machine and nothing here passes or fails.
+Wall-clock medians (and minima) of interleaved repeats, all in this one process; timings are
+noisy on a shared machine and nothing here passes or fails.
 
     .venv/bin/python benchmarks/bench_step.py [--steps 20000] [--repeats 5] [--batch 8]
 """
@@ -18,27 +20,42 @@ shared machine and nothing here passes or fails.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import statistics
 import time
+from collections.abc import Iterator
 
 import mujoco
 import numpy as np
 
-from hopper_mj import aero, simulate
+from hopper_mj import aero, native, simulate
 from hopper_mj.batch import plans_for
 from hopper_mj.model import KEYFRAME, build_model
 from hopper_mj.params import HopperParams
 from hopper_mj.simulate import advance
 
 
+@contextlib.contextmanager
+def _dry() -> Iterator[None]:
+    """The benchmark-only native callback that evaluates the law and adds nothing."""
+    previous = mujoco.get_mjcb_passive()
+    mujoco.set_mjcb_passive(native.dry_passive_pointer())
+    try:
+        yield
+    finally:
+        mujoco.set_mjcb_passive(previous)
+
+
 def time_steps(model: mujoco.MjModel, n: int, callback: str) -> float:
-    """Seconds for n steps from the start keyframe with callback "none"|"native"|"python"."""
+    """Seconds for n steps from the start keyframe with callback
+    "none"|"native"|"dry"|"python"."""
     d = mujoco.MjData(model)
     mujoco.mj_resetDataKeyframe(model, d, model.key(KEYFRAME).id)
-    if callback == "none":
-        t0 = time.perf_counter()
-        mujoco.mj_step(model, d, nstep=n)
-        return time.perf_counter() - t0
+    if callback in ("none", "dry"):
+        with _dry() if callback == "dry" else contextlib.nullcontext():
+            t0 = time.perf_counter()
+            mujoco.mj_step(model, d, nstep=n)
+            return time.perf_counter() - t0
     with aero.installed(model, native=callback == "native"):
         assert aero.active_kind() == callback
         t0 = time.perf_counter()
@@ -61,6 +78,9 @@ def time_from_states(model: mujoco.MjModel, states, callback: str) -> float:
 
     if callback == "none":
         return loop()
+    if callback == "dry":
+        with _dry():
+            return loop()
     with aero.installed(model, native=callback == "native"):
         return loop()
 
@@ -100,7 +120,7 @@ def main() -> None:
     m = build_model(p)
     dt = m.opt.timestep
     kinds = {"bare mj_step (no callback)": "none", "mj_step + native C callback": "native",
-             "mj_step + Python callback": "python"}
+             "mj_step + native, dry (no force)": "dry", "mj_step + Python callback": "python"}
     samples: dict[str, list[float]] = {k: [] for k in kinds}
     samples["hopper_mj.simulate (recorded run)"] = []
     time_steps(m, 1000, "native")  # build/load the library outside the timings
@@ -111,27 +131,33 @@ def main() -> None:
         simulate(duration_s=args.steps * dt, seed=0)
         samples["hopper_mj.simulate (recorded run)"].append(time.perf_counter() - t0)
     rows = {k: statistics.median(v) for k, v in samples.items()}
+    lows = {k: min(v) for k, v in samples.items()}
     states = recorded_states(m, 4000)
     same: dict[str, list[float]] = {k: [] for k in kinds}
     for _ in range(args.repeats):
         for name, cb in kinds.items():
             same[name].append(time_from_states(m, states, cb))
     like = {k: statistics.median(v) for k, v in same.items()}
+    like_low = {k: min(v) for k, v in same.items()}
     bare = rows["bare mj_step (no callback)"]
     dur = args.steps * dt
     print(f"model: poppy 5.5 V, joint={p.joint}, RK4, dt={dt:g} s, {args.steps} steps "
-          f"({dur:g} s simulated), {p.aero_patches ** 2} patches, median of {args.repeats}")
-    print(f"{'':36s} {'us/step':>9s} {'steps/s':>10s} {'realtime x':>10s} {'/ bare':>7s}")
+          f"({dur:g} s simulated), {p.aero_patches ** 2} patches, median of {args.repeats}"
+          " (last column: ratio of the minima)")
+    print(f"{'':36s} {'us/step':>9s} {'steps/s':>10s} {'realtime x':>10s} {'/ bare':>7s} "
+          f"{'min/min':>7s}")
     for name, sec in rows.items():
         us = 1e6 * sec / args.steps
         print(f"{name:36s} {us:9.2f} {args.steps / sec:10.0f} {dur / sec:10.3f} "
-              f"{sec / bare:7.3f}")
+              f"{sec / bare:7.3f} {lows[name] / lows['bare mj_step (no callback)']:7.3f}")
 
     lb = like["bare mj_step (no callback)"]
     print(f"\nlike for like: one step from each of {len(states)} states of a suction run "
           "(same contacts with and without the callback)")
     for name, sec in like.items():
-        print(f"{name:36s} {1e6 * sec / len(states):9.2f} us/step {sec / lb:7.3f} x bare")
+        low = like_low[name] / like_low["bare mj_step (no callback)"]
+        print(f"{name:36s} {1e6 * sec / len(states):9.2f} us/step {sec / lb:7.3f} x bare "
+              f"(minima {low:.3f})")
 
     one, two = [], []
     for _ in range(max(1, args.repeats // 2)):

@@ -9,15 +9,23 @@
 // installed mujoco wheel; hopper_aero_header_version() lets the loader refuse a library
 // built against other headers. The Python law (hopper_mj.aero) is the reference: the
 // loader checks the two agree on every model before installing this one.
+//
+// Cost: RK4 calls mjcb_passive four times per step, so every call matters (docs/native.md,
+// Speed). The patches are evaluated in blocks (their exp calls together, see cutoffs()),
+// the sums are kept in locals, and the wrench reaches qfrc_passive through the body's dof
+// chain directly (apply_wrench), not through mj_applyFT's dense Jacobians. Build with -O2
+// -ffp-contract=off, never -ffast-math (the Python reference is matched to rounding).
 
 #include <math.h>
 #include <string.h>
+
 
 #include <mujoco/mujoco.h>
 
 #define HOPPER_LAYOUT_VERSION 1
 #define HOPPER_HEADER_SIZE 11
 #define HOPPER_PATCH_STRIDE 4
+#define BLOCK 4  // patches evaluated together (see cutoffs())
 
 static const char kNumericName[] = "hopper_aero";
 
@@ -93,6 +101,18 @@ static const mjtNum* law_params(const mjModel* m, int* n_patch) {
   return p;
 }
 
+// The cutoffs c(z/h) of BLOCK patches from s = (z/A) * scale (scale as in wrench()):
+// exp(s) for law 0, 1/(1 + s^3) for law 1. The exp calls come back to back, outside the
+// loop that carries the sums: every SSE register is caller-saved, and an exp call in the
+// middle of that loop spilled them all (measured: 217 -> 170 ns a wrench, 16 patches).
+static void cutoffs(int law, const mjtNum s[BLOCK], mjtNum c[BLOCK]) {
+  if (law == 0) {
+    for (int j = 0; j < BLOCK; j++) c[j] = exp(s[j]);  // exp(-z/h), Eqs. (az), (ax)
+  } else {
+    for (int j = 0; j < BLOCK; j++) c[j] = 1.0 / (s[j] * s[j] * s[j] + 1.0);  // Eq. (z3)
+  }
+}
+
 // Total force and torque (about the platform origin, world frame) of the law now, and the
 // body they act on. Returns 0 when the model has no law (or no bed, or zero coefficients),
 // 1 otherwise, -1 for a bed this library cannot evaluate.
@@ -118,33 +138,66 @@ static int wrench(const mjModel* m, const mjData* d, mjtNum force[3], mjtNum tor
   mjtNum scale = law == 0 ? -1.0 / h : 1.0 / h;  // as reduced.params.cutoff_scale
   int ok = 1;
 
-  for (int k = 0; k < n; k++) {
-    const mjtNum* pk = p + HOPPER_HEADER_SIZE + HOPPER_PATCH_STRIDE * k;
-    mjtNum r[3], vel[3], f[3];
-    for (int i = 0; i < 3; i++) {
-      r[i] = R[3 * i] * pk[0] + R[3 * i + 1] * pk[1] + R[3 * i + 2] * pk[2];
+  mjtNum fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0;  // the sums (in registers)
+  for (int k0 = 0; k0 < n; k0 += BLOCK) {
+    int nl = n - k0 < BLOCK ? n - k0 : BLOCK;  // patches in this block
+    const mjtNum* pb = p + HOPPER_HEADER_SIZE + HOPPER_PATCH_STRIDE * k0;
+    mjtNum rx[BLOCK], ry[BLOCK], rz[BLOCK], s[BLOCK], c[BLOCK];
+    // lever arms r = R p_k, and the cutoff arguments from the gaps above the bed (the
+    // spare lanes of a short last block repeat its first patch; they are dropped below)
+    for (int j = 0; j < BLOCK; j++) {
+      const mjtNum* pk = pb + HOPPER_PATCH_STRIDE * (j < nl ? j : 0);
+      rx[j] = R[0] * pk[0] + R[1] * pk[1] + R[2] * pk[2];
+      ry[j] = R[3] * pk[0] + R[4] * pk[1] + R[5] * pk[2];
+      rz[j] = R[6] * pk[0] + R[7] * pk[1] + R[8] * pk[2];
+      mjtNum gap = xpos[2] + rz[j] - bed_height(m, bed, xpos[0] + rx[j], xpos[1] + ry[j], &ok);
+      if (gap < 0) gap = 0;
+      s[j] = (gap / amp) * scale;
     }
-    vel[0] = v[0] + (w[1] * r[2] - w[2] * r[1]);
-    vel[1] = v[1] + (w[2] * r[0] - w[0] * r[2]);
-    vel[2] = v[2] + (w[0] * r[1] - w[1] * r[0]);
-    mjtNum gap = xpos[2] + r[2] - bed_height(m, bed, xpos[0] + r[0], xpos[1] + r[1], &ok);
-    if (gap < 0) gap = 0;
-    mjtNum s = (gap / amp) * scale, c;
-    if (law == 0) {
-      c = exp(s);  // exp(-z/h), Eqs. (az), (ax)
-    } else {
-      c = 1.0 / (s * s * s + 1.0);  // 1/(1 + (z/h)^3), Eq. (z3)
+    cutoffs(law, s, c);
+    // patch velocities v + w x r, forces, and their sums
+    for (int j = 0; j < nl; j++) {
+      mjtNum vx = v[0] + (w[1] * rz[j] - w[2] * ry[j]);
+      mjtNum vy = v[1] + (w[2] * rx[j] - w[0] * rz[j]);
+      mjtNum vz = v[2] + (w[0] * ry[j] - w[1] * rx[j]);
+      mjtNum kc = mass * omega * pb[HOPPER_PATCH_STRIDE * j + 3] * c[j];
+      mjtNum f0 = -alpha_x * (kc * vx), f1 = -alpha_x * (kc * vy), f2 = -alpha_z * (kc * vz);
+      fx += f0;
+      fy += f1;
+      fz += f2;
+      tx += ry[j] * f2 - rz[j] * f1;
+      ty += rz[j] * f0 - rx[j] * f2;
+      tz += rx[j] * f1 - ry[j] * f0;
     }
-    mjtNum kc = mass * omega * pk[3] * c;
-    f[0] = -alpha_x * (kc * vel[0]);
-    f[1] = -alpha_x * (kc * vel[1]);
-    f[2] = -alpha_z * (kc * vel[2]);
-    for (int i = 0; i < 3; i++) force[i] += f[i];
-    torque[0] += r[1] * f[2] - r[2] * f[1];
-    torque[1] += r[2] * f[0] - r[0] * f[2];
-    torque[2] += r[0] * f[1] - r[1] * f[0];
   }
+  force[0] = fx, force[1] = fy, force[2] = fz;
+  torque[0] = tx, torque[1] = ty, torque[2] = tz;
   return ok ? 1 : -1;
+}
+
+// qfrc += J^T force + Jr^T torque for a force acting at point on body: what mj_applyFT
+// does, without its dense 3 x nv Jacobians. MuJoCo's cdof (computed before mjcb_passive)
+// are the dofs' 6D motion axes (rotation, translation) about the subtree com of the body's
+// tree root, so dof i takes cdof_rot . (torque + (point - com) x force) + cdof_lin . force;
+// the dofs that move the body are its own and its ancestors' (the dof_parentid chain from
+// its last dof, after skipping bodies welded to their parent), as in mj_jac.
+static void apply_wrench(const mjModel* m, const mjData* d, const mjtNum force[3],
+                         const mjtNum torque[3], const mjtNum point[3], int body,
+                         mjtNum* qfrc) {
+  while (body > 0 && m->body_dofnum[body] == 0) body = m->body_parentid[body];
+  if (body <= 0) return;  // welded to the world: no dof feels it
+  const mjtNum* com = d->subtree_com + 3 * m->body_rootid[body];
+  mjtNum off[3] = {point[0] - com[0], point[1] - com[1], point[2] - com[2]};
+  mjtNum tc[3] = {  // the torque about com
+      torque[0] + (off[1] * force[2] - off[2] * force[1]),
+      torque[1] + (off[2] * force[0] - off[0] * force[2]),
+      torque[2] + (off[0] * force[1] - off[1] * force[0])};
+  for (int i = m->body_dofadr[body] + m->body_dofnum[body] - 1; i >= 0;
+       i = m->dof_parentid[i]) {
+    const mjtNum* cd = d->cdof + 6 * i;
+    qfrc[i] += (cd[0] * tc[0] + cd[1] * tc[1] + cd[2] * tc[2]) +
+               (cd[3] * force[0] + cd[4] * force[1] + cd[5] * force[2]);
+  }
 }
 
 // The same wrench, for the loader's check against the Python reference.
@@ -153,14 +206,31 @@ int hopper_aero_wrench(const mjModel* m, const mjData* d, mjtNum force[3], mjtNu
   return wrench(m, d, force, torque, &body);
 }
 
-// The mjcb_passive callback: add the law's wrench to qfrc_passive.
-void hopper_aero_passive(const mjModel* m, mjData* d) {
+// Add the law's generalized force to qfrc (nv); the status of wrench(). The loader checks
+// it against mj_applyFT of the same wrench.
+int hopper_aero_qfrc(const mjModel* m, const mjData* d, mjtNum* qfrc) {
   mjtNum force[3], torque[3];
   int body = -1;
   int status = wrench(m, d, force, torque, &body);
-  if (status == 1) {
-    mj_applyFT(m, d, force, torque, d->xpos + 3 * body, body, d->qfrc_passive);
-  } else if (status < 0) {
+  if (status == 1) apply_wrench(m, d, force, torque, d->xpos + 3 * body, body, qfrc);
+  return status;
+}
+
+// The mjcb_passive callback: add the law's wrench to qfrc_passive.
+void hopper_aero_passive(const mjModel* m, mjData* d) {
+  if (hopper_aero_qfrc(m, d, d->qfrc_passive) < 0) {
     mju_warning("hopper_aero: bed geom type not supported natively; no suction applied");
   }
+}
+
+// For benchmarks only (benchmarks/bench_step.py): the callback's work, with the generalized
+// force added to scratch space instead of qfrc_passive. A step then costs the callback's
+// own evaluation without the physics the suction adds (with it, the constraint solver
+// iterates more), which separates the two in the measured step cost.
+void hopper_aero_passive_dry(const mjModel* m, mjData* d) {
+  mj_markStack(d);
+  mjtNum* scratch = mj_stackAllocNum(d, m->nv);
+  mju_zero(scratch, m->nv);
+  hopper_aero_qfrc(m, d, scratch);
+  mj_freeStack(d);
 }

@@ -8,8 +8,8 @@ linked to the wheel's own libmujoco, into a cache directory (``$HOPPER_MJ_CACHE`
 ``~/.cache/hopper-mj``) by :func:`reduced.cbuild.build_shared`. Nothing else is needed on a
 fresh machine than a C compiler.
 
-A native callback runs without the GIL, so it costs about nothing over the bare MuJoCo step
-and lets ``mujoco.rollout`` run threads. Loading checks that the library was built against
+A native callback runs without the GIL, so it costs a small fraction of the MuJoCo step
+(docs/native.md, Speed) and lets ``mujoco.rollout`` run threads. Loading checks that the library was built against
 the headers of the MuJoCo that is running; :func:`verify` checks, per model, that the native
 wrench equals the Python reference. Any failure raises
 :class:`hopper_mj.errors.NativeCallbackUnavailable` with what to do.
@@ -73,6 +73,8 @@ def library() -> ctypes.CDLL:
     lib.hopper_aero_wrench.restype = ctypes.c_int
     lib.hopper_aero_wrench.argtypes = [ctypes.c_void_p, ctypes.c_void_p,
                                        ctypes.c_void_p, ctypes.c_void_p]
+    lib.hopper_aero_qfrc.restype = ctypes.c_int
+    lib.hopper_aero_qfrc.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p]
     header, running = lib.hopper_aero_header_version(), mujoco.mj_version()
     if header != running:
         raise NativeCallbackUnavailable(
@@ -89,6 +91,12 @@ def passive_pointer() -> ctypes._CFuncPtr:
     return library().hopper_aero_passive
 
 
+def dry_passive_pointer() -> ctypes._CFuncPtr:
+    """A benchmark-only ``mjcb_passive``: evaluates the law as the real callback does but adds
+    nothing to ``qfrc_passive`` (the callback's own cost, without the physics it adds)."""
+    return library().hopper_aero_passive_dry
+
+
 def wrench(model: mujoco.MjModel, data: mujoco.MjData) -> tuple[int, np.ndarray, np.ndarray]:
     """(status, force, torque) of the native law now (status 1: applied, 0: none, -1: bad bed)."""
     force, torque = np.zeros(3), np.zeros(3)
@@ -97,11 +105,31 @@ def wrench(model: mujoco.MjModel, data: mujoco.MjData) -> tuple[int, np.ndarray,
     return status, force, torque
 
 
+def generalized_force(model: mujoco.MjModel, data: mujoco.MjData) -> tuple[int, np.ndarray]:
+    """(status, qfrc): the native law's generalized force now, as the callback adds it to
+    ``qfrc_passive`` (through the body's dof chain, not mj_applyFT; see aero_native.c)."""
+    qfrc = np.zeros(model.nv)
+    status = library().hopper_aero_qfrc(model._address, data._address, qfrc.ctypes.data)
+    return status, qfrc
+
+
+def applied_by_mujoco(model: mujoco.MjModel, data: mujoco.MjData, force: np.ndarray,
+                      torque: np.ndarray) -> np.ndarray:
+    """mj_applyFT of (force, torque) at the law's body origin: what
+    :func:`generalized_force` must equal to rounding."""
+    nid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_NUMERIC, "hopper_aero")
+    body = int(model.numeric_data[model.numeric_adr[nid] + 1])
+    qfrc = np.zeros(model.nv)
+    mujoco.mj_applyFT(model, data, force, torque, data.xpos[body], body, qfrc)
+    return qfrc
+
+
 def verify(model: mujoco.MjModel, reference, *, rtol: float = 1e-12) -> None:
     """Check the native wrench equals ``reference(model, data)`` (the Python law) on states
     of ``model``: at rest, moving, tilted and rotating, near and far from the bed.
 
-    ``reference`` returns (force, torque) or None when the model has no law. Raises
+    ``reference`` returns (force, torque) or None when the model has no law. Also checks
+    that the generalized force the callback adds equals mj_applyFT of that wrench. Raises
     NativeCallbackUnavailable on any disagreement (then use native=False and report it).
     """
     previous = mujoco.get_mjcb_passive()
@@ -145,4 +173,12 @@ def _verify(model: mujoco.MjModel, reference, rtol: float) -> None:
             raise NativeCallbackUnavailable(
                 f"native and Python suction laws disagree (max diff {np.abs(got - want).max():.3g}"
                 f" on a wrench of {scale:.3g}); use native=False and report this"
+            )
+        _, qfrc = generalized_force(model, data)
+        want = applied_by_mujoco(model, data, force, torque)
+        scale = max(np.abs(want).max(), 1e-300)
+        if np.abs(qfrc - want).max() > rtol * scale:
+            raise NativeCallbackUnavailable(
+                f"native generalized force differs from mj_applyFT of its wrench (max diff "
+                f"{np.abs(qfrc - want).max():.3g} on {scale:.3g}); use native=False and report this"
             )

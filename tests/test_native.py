@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import ctypes
 import subprocess
 import sys
 import textwrap
@@ -78,6 +79,34 @@ def test_native_wrench_matches_reference_tilted_and_moving():
     np.testing.assert_allclose(force, ref_force, rtol=1e-13, atol=1e-18)
     np.testing.assert_allclose(torque, ref_torque, rtol=1e-13, atol=1e-20)
     assert np.abs(torque).max() > 0  # a tilted, rotating platform feels a torque
+
+
+@pytest.mark.parametrize("joint", ["free", "planar"])
+def test_native_generalized_force_equals_mj_applyFT(joint):
+    """The callback's direct J^T product (the body's dof chain, cdof) gives what mj_applyFT
+    gives for the same wrench, to rounding, on tilted, moving states near the bed."""
+    m = hm.build_model(HopperParams(joint=joint))
+    d = mujoco.MjData(m)
+    rng = np.random.default_rng(7)
+    for trial in range(5):
+        mujoco.mj_resetDataKeyframe(m, d, 0)
+        d.qvel[:] = rng.normal(scale=0.2, size=m.nv)
+        if joint == "free":
+            q = d.qpos[3:7] + rng.normal(scale=0.05, size=4)
+            d.qpos[3:7] = q / np.linalg.norm(q)
+        d.qpos[2] += rng.uniform(0, 1e-3) if joint == "free" else 0.0
+        mujoco.mj_forward(m, d)
+        status, force, torque = native.wrench(m, d)
+        assert status == 1
+        got_status, qfrc = native.generalized_force(m, d)
+        want = native.applied_by_mujoco(m, d, force, torque)
+        assert got_status == 1 and np.abs(want).max() > 0
+        np.testing.assert_allclose(qfrc, want, rtol=0, atol=1e-14 * np.abs(want).max())
+        # the callback itself adds exactly that to qfrc_passive
+        before = d.qfrc_passive.copy()
+        native.library().hopper_aero_passive(ctypes.c_void_p(m._address),
+                                             ctypes.c_void_p(d._address))
+        np.testing.assert_array_equal(d.qfrc_passive, before + qfrc)
 
 
 def test_verify_rejects_a_law_that_disagrees():
