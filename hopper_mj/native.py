@@ -9,9 +9,10 @@ linked to the wheel's own libmujoco, into a cache directory (``$HOPPER_MJ_CACHE`
 fresh machine than a C compiler.
 
 A native callback runs without the GIL, so it costs a small fraction of the MuJoCo step
-(docs/native.md, Speed) and lets ``mujoco.rollout`` run threads. Loading checks that the library was built against
-the headers of the MuJoCo that is running; :func:`verify` checks, per model, that the native
-wrench equals the Python reference. Any failure raises
+(docs/native.md, Speed) and lets ``mujoco.rollout`` run threads. Loading checks that the
+library was built against the headers of the MuJoCo that is running; :func:`verify` checks,
+per model, that the native wrench equals the Python reference (and the generalized force
+mj_applyFT of it). Any failure raises
 :class:`hopper_mj.errors.NativeCallbackUnavailable` with what to do.
 """
 

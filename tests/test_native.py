@@ -88,7 +88,7 @@ def test_native_generalized_force_equals_mj_applyFT(joint):
     m = hm.build_model(HopperParams(joint=joint))
     d = mujoco.MjData(m)
     rng = np.random.default_rng(7)
-    for trial in range(5):
+    for _ in range(5):
         mujoco.mj_resetDataKeyframe(m, d, 0)
         d.qvel[:] = rng.normal(scale=0.2, size=m.nv)
         if joint == "free":
