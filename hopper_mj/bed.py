@@ -30,6 +30,9 @@ from reduced import paper
 
 BED_GEOM = "bed"
 BED_HFIELD = "bed_hfield"
+CONTACT_BED_GEOM = "bed_envelope"  # base_contact="envelope": the surface the base touches
+CONTACT_BED_HFIELD = "bed_envelope_hfield"
+CONTACT_BED_GROUP = 4  # its geom group (the contact spheres are in 3)
 BED_HALF_SIZE_M = 2.0  # the plane's visual half-extent; a plane is infinite for contact
 HFIELD_BASE_M = 5.0e-3  # depth of MuJoCo's solid box below the lowest elevation
 FLAT_ELEVATION_M = 1.0e-6  # hfield z-size when the elevation is flat (MuJoCo needs > 0)
@@ -65,9 +68,15 @@ class BedSurface:
 
     @classmethod
     def from_model(cls, model: mujoco.MjModel, geom_id: int | None = None) -> BedSurface:
-        """The bed of ``model`` (the geom named "bed", or ``geom_id``); kind "none" if absent."""
-        gid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, BED_GEOM) if geom_id is None \
-            else int(geom_id)
+        """The surface the mechanism rests on in ``model``: the geom ``geom_id``, else the
+        grains' upper envelope "bed_envelope" where there is one (base_contact="envelope"),
+        else the geom "bed"; kind "none" if there is none."""
+        if geom_id is None:
+            gid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, CONTACT_BED_GEOM)
+            if gid < 0:
+                gid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, BED_GEOM)
+        else:
+            gid = int(geom_id)
         if gid < 0:
             return cls("none")
         gtype = int(model.geom_type[gid])
@@ -396,12 +405,18 @@ def generate_elevation(p, grid: Grid | None = None) -> tuple[Grid, np.ndarray]:
     """The heightfield bed of ``p`` (a :class:`~hopper_mj.params.HopperParams`):
     (grid, elevation (nrow, ncol) in m). Deterministic in ``p.bed_seed``.
 
-    Grains of ``p.substrate`` (none on glass; a glued monolayer on solid-based
-    substrates such as sandpaper; two layers on loose beds), plus the large-scale shape
-    (slope, ripples, feature) and the user's ``bed_file``, all sampled on the grid.
+    Grains of ``p.substrate`` (:func:`grain_elevation`) plus the large-scale shape and the
+    user's ``bed_file`` (:func:`shape_elevation`), all sampled on the grid.
     """
     if grid is None:
         grid = bed_grid(p)
+    return grid, grain_elevation(p, grid) + shape_elevation(p, grid)
+
+
+def grain_elevation(p, grid: Grid) -> np.ndarray:
+    """The grains of ``p.substrate`` on ``grid`` (m, on a level base plane z = 0): none on
+    glass, a glued monolayer on solid-based substrates such as sandpaper, two layers on
+    loose beds. Deterministic in ``p.bed_seed``."""
     sub = paper.substrate(p.substrate)
     seed = 0 if p.bed_seed is None else p.bed_seed  # simulate() sets it to the run's seed
     rng = np.random.default_rng(np.random.SeedSequence([seed, 0x6265_6421]))
@@ -419,7 +434,14 @@ def generate_elevation(p, grid: Grid | None = None) -> tuple[Grid, np.ndarray]:
         elev = tile[:, np.arange(grid.ncol) % cols]
     else:
         elev = grain_surface(grid, d, sub.grain_spread_m, rng, layers=layers)
+    return elev
+
+
+def shape_elevation(p, grid: Grid) -> np.ndarray:
+    """The large-scale shape of ``p``'s bed on ``grid`` (m): slope, ripples, feature
+    (:func:`shape_m`) and the user's ``bed_file`` (resampled)."""
     x, y = grid.x_m, grid.y_m
+    elev = np.zeros((grid.nrow, grid.ncol))
     elev += shape_m(x[None, :], y[:, None], slope_deg=p.bed_slope_deg,
                     ripple_wavelength_m=p.ripple_wavelength_m,
                     ripple_amplitude_m=p.ripple_amplitude_m, feature=p.bed_feature,
@@ -431,7 +453,7 @@ def generate_elevation(p, grid: Grid | None = None) -> tuple[Grid, np.ndarray]:
             else (grid.length_m, grid.width_m)
         ext = (grid.x0_m, grid.x0_m + lx, -0.5 * ly, 0.5 * ly)
         elev += resample(arr, ext, x, y)
-    return grid, elev
+    return elev
 
 
 def bed_grid(p) -> Grid:
@@ -439,6 +461,23 @@ def bed_grid(p) -> Grid:
     y over +-bed_width_m / 2, spacing p.resolved_bed_resolution_m."""
     return Grid.covering(-p.bed_behind_m, -0.5 * p.bed_width_m, p.bed_length_m,
                          p.bed_width_m, p.resolved_bed_resolution_m)
+
+
+def upper_envelope_m(grid: Grid, elev: np.ndarray, window_m: tuple[float, float]
+                     ) -> np.ndarray:
+    """The bed's upper envelope over a window: at each vertex, the highest elevation (m)
+    within the ``window_m`` = (x, y) rectangle centred on it (a whole odd number of cells
+    per side, the nearest to the window; at the bed's edges the window is cut off).
+
+    A flat base cell of that size resting on the grains rests on the highest grain top
+    under it; a contact sphere at the cell's centre resting on this envelope sits there
+    too, wherever in the cell that grain is (docs/heightfield.md, base_contact="envelope").
+    """
+    from scipy import ndimage
+
+    kx = 2 * int(round(0.5 * window_m[0] / grid.cell_m)) + 1
+    ky = 2 * int(round(0.5 * window_m[1] / grid.cell_m)) + 1
+    return ndimage.maximum_filter(elev, size=(ky, kx), mode="nearest")
 
 
 def sphere_support_m(grid: Grid, elev: np.ndarray, xy: np.ndarray, radius_m: float
@@ -464,7 +503,8 @@ def sphere_support_m(grid: Grid, elev: np.ndarray, xy: np.ndarray, radius_m: flo
 # --------------------------------------------------------------------------- scene
 def add_bed(spec: mujoco.MjSpec, *, kind: str, substrate: str, mu: float,
             solref: tuple[float, float], height_m: float = 0.0,
-            grid: Grid | None = None, elevation: np.ndarray | None = None) -> mujoco.MjsGeom:
+            grid: Grid | None = None, elevation: np.ndarray | None = None,
+            contact_elevation: np.ndarray | None = None) -> mujoco.MjsGeom:
     """Add the bed geom "bed" to ``spec``'s world body.
 
     ``kind="plane"``: a horizontal plane at ``height_m``. ``kind="heightfield"``: the hfield
@@ -473,26 +513,45 @@ def add_bed(spec: mujoco.MjSpec, *, kind: str, substrate: str, mu: float,
     the elevation range) over a solid base HFIELD_BASE_M deep. Friction (``mu``, condim 3)
     and ``solref`` are set on the bed as on the base, so the combination rules (max
     friction, mean solref) return exactly these values.
+
+    ``contact_elevation`` (heightfield only; same grid): the surface the mechanism collides
+    with instead (base_contact="envelope"), as a second, invisible hfield geom
+    "bed_envelope"; "bed" then does not collide and stays the bed that is seen and that
+    the suction's gaps are measured to.
     """
     sub = paper.substrate(substrate)
     material = spec.add_material(name="bed_" + sub.name, rgba=[*sub.color_rgb, 1.0])
-    common = dict(name=BED_GEOM, friction=[mu, 0.0, 0.0], condim=3, solref=list(solref),
-                  material=material.name)
+    contact = dict(friction=[mu, 0.0, 0.0], condim=3, solref=list(solref))
     if kind == "plane":
         return spec.worldbody.add_geom(
-            type=mujoco.mjtGeom.mjGEOM_PLANE, size=[BED_HALF_SIZE_M, BED_HALF_SIZE_M, 0.01],
-            pos=[0.0, 0.0, height_m], **common)
+            name=BED_GEOM, type=mujoco.mjtGeom.mjGEOM_PLANE,
+            size=[BED_HALF_SIZE_M, BED_HALF_SIZE_M, 0.01], pos=[0.0, 0.0, height_m],
+            material=material.name, **contact)
     if kind != "heightfield":
         raise ValueError(f"bed={kind!r} is not one of 'plane', 'heightfield'")
     if grid is None or elevation is None:
         raise ValueError("a heightfield bed needs its grid and elevation")
-    lo, hi = float(elevation.min()), float(elevation.max())
-    span = hi - lo
-    norm = (elevation - lo) / span if span > 0 else np.zeros_like(elevation)
-    hf = spec.add_hfield(name=BED_HFIELD, nrow=grid.nrow, ncol=grid.ncol,
-                         size=[0.5 * grid.length_m, 0.5 * grid.width_m,
-                               span if span > 0 else FLAT_ELEVATION_M, HFIELD_BASE_M])
-    hf.userdata = norm.astype(np.float32).ravel().tolist()
-    cx, cy = grid.x0_m + 0.5 * grid.length_m, grid.y0_m + 0.5 * grid.width_m
-    return spec.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_HFIELD, hfieldname=BED_HFIELD,
-                                   pos=[cx, cy, lo + height_m], **common)
+
+    def add(name: str, hfield: str, elev: np.ndarray, **kw) -> mujoco.MjsGeom:
+        lo, hi = float(elev.min()), float(elev.max())
+        span = hi - lo
+        norm = (elev - lo) / span if span > 0 else np.zeros_like(elev)
+        hf = spec.add_hfield(name=hfield, nrow=grid.nrow, ncol=grid.ncol,
+                             size=[0.5 * grid.length_m, 0.5 * grid.width_m,
+                                   span if span > 0 else FLAT_ELEVATION_M, HFIELD_BASE_M])
+        hf.userdata = norm.astype(np.float32).ravel().tolist()
+        cx, cy = grid.x0_m + 0.5 * grid.length_m, grid.y0_m + 0.5 * grid.width_m
+        return spec.worldbody.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_HFIELD,
+                                       hfieldname=hfield, pos=[cx, cy, lo + height_m], **kw)
+
+    if contact_elevation is None:
+        return add(BED_GEOM, BED_HFIELD, elevation, material=material.name, **contact)
+    if contact_elevation.shape != elevation.shape:
+        raise ValueError(f"contact_elevation has shape {contact_elevation.shape}, the bed "
+                         f"{elevation.shape}")
+    bed = add(BED_GEOM, BED_HFIELD, elevation, material=material.name, contype=0,
+              conaffinity=0)
+    # hidden by MuJoCo's default visual options (groups 3-5), translucent if shown
+    add(CONTACT_BED_GEOM, CONTACT_BED_HFIELD, contact_elevation, group=CONTACT_BED_GROUP,
+        rgba=[0.3, 0.6, 0.9, 0.4], **contact)
+    return bed

@@ -156,9 +156,12 @@ def build_spec(params: HopperParams | None = None, *, scene: bool = True) -> muj
         if p.bed == "plane":
             add_bed(spec, kind="plane", substrate=p.substrate, mu=p.mu, solref=solref)
         else:
-            grid, elev = bed_elevation(p)
+            layers = bed_layers(p)
+            grid, elev = layers.grid, layers.elevation
+            touched = contact_elevation(p, layers)
             add_bed(spec, kind="heightfield", substrate=p.substrate, mu=p.mu, solref=solref,
-                    height_m=-start_support_m(p, grid, elev), grid=grid, elevation=elev)
+                    height_m=-start_support_m(p, grid, elev if touched is None else touched),
+                    grid=grid, elevation=elev, contact_elevation=touched)
         spec.worldbody.add_light(name="sun", pos=[0, -0.3, 0.5], dir=[0, 0.5, -1],
                                  type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL)
 
@@ -169,7 +172,7 @@ def build_spec(params: HopperParams | None = None, *, scene: bool = True) -> muj
     else:
         for name, axis in ((ROOT + "_x", [1, 0, 0]), (ROOT + "_z", [0, 0, 1])):
             platform.add_joint(name=name, type=mujoco.mjtJoint.mjJNT_SLIDE, axis=axis)
-    spheres = p.resolved_base_contact == "spheres"
+    spheres = p.resolved_base_contact != "box"
     platform.add_geom(
         name=BASE, type=mujoco.mjtGeom.mjGEOM_BOX,
         size=[0.5 * p.platform_length_m, 0.5 * p.platform_width_m, 0.5 * p.platform_thickness_m],
@@ -178,7 +181,8 @@ def build_spec(params: HopperParams | None = None, *, scene: bool = True) -> muj
     )
     if spheres:
         # The base's contact with a rough bed: massless spheres whose bottoms are the
-        # underside (docs/heightfield.md: box-vs-heightfield keeps 50 contacts row by row)
+        # underside (docs/heightfield.md: box-vs-heightfield keeps 50 contacts row by row);
+        # with "envelope" they touch the bed's upper envelope over their cell of the base
         radius = p.resolved_contact_sphere_radius_m
         for k, pos in enumerate(contact_sphere_positions(p)):
             platform.add_geom(
@@ -250,17 +254,21 @@ def build_spec(params: HopperParams | None = None, *, scene: bool = True) -> muj
     spec.add_numeric(name=aero.NUMERIC_NAME, size=aero.HEADER_SIZE + aero.PATCH_STRIDE * n_patch,
                      data=[0.0] * (aero.HEADER_SIZE + aero.PATCH_STRIDE * n_patch))
     _fill_aero_numeric(spec, p, scene=scene)
-    _add_sensors(spec, scene=scene)
+    envelope = scene and p.bed == "heightfield" and p.resolved_base_contact == "envelope"
+    _add_sensors(spec, scene=scene,
+                 contact_bed_geom=hbed.CONTACT_BED_GEOM if envelope else hbed.BED_GEOM)
     qpos, qvel, actv, ctrl = start_state(p, spec.compile())
     spec.add_key(name=KEYFRAME, qpos=qpos, qvel=qvel, act=actv, ctrl=ctrl)
     return spec
 
 
-def _add_sensors(spec: mujoco.MjSpec, *, scene: bool) -> None:
+def _add_sensors(spec: mujoco.MjSpec, *, scene: bool,
+                 contact_bed_geom: str = hbed.BED_GEOM) -> None:
     """What a run records, as MuJoCo sensors (:data:`SENSORS`): computed inside every step
     for the state at its start, so mujoco.rollout returns them for every step at no Python
-    cost. With a bed, the bed contact: number of contacts found and their net force
-    (world frame, from bed to mechanism)."""
+    cost. With a bed, the bed contact (with the geom ``contact_bed_geom`` the mechanism
+    collides with): number of contacts found and their net force (world frame, from bed
+    to mechanism)."""
     obj = mujoco.mjtObj
     sens = mujoco.mjtSensor
     for name, (stype, otype, oname) in {
@@ -275,18 +283,25 @@ def _add_sensors(spec: mujoco.MjSpec, *, scene: bool) -> None:
         spec.add_sensor(name=name, type=stype, objtype=otype, objname=oname)
     if scene:
         spec.add_sensor(name=CONTACT_SENSOR, type=sens.mjSENS_CONTACT,
-                        objtype=obj.mjOBJ_GEOM, objname="bed",
+                        objtype=obj.mjOBJ_GEOM, objname=contact_bed_geom,
                         reftype=obj.mjOBJ_XBODY, refname=PLATFORM,
                         intprm=[3, 3, 1])  # data="found force", reduce="netforce", num=1
 
 
 def contact_sphere_positions(p: HopperParams) -> np.ndarray:
-    """Centres (n*n, 3), platform frame, of the base's contact spheres: an n x n grid
-    (n = contact_spheres) inset by one radius from the edges, bottoms on the underside."""
+    """Centres (n*n, 3), platform frame, of the base's contact spheres (n = contact_spheres),
+    bottoms on the underside: for base_contact="envelope" at the centres of n x n equal
+    cells of the base (see :func:`contact_cell_m`), for "spheres" an n x n grid inset by
+    one radius from the edges."""
     r = p.resolved_contact_sphere_radius_m
     n = p.contact_spheres
-    xs = np.linspace(-0.5 * p.platform_length_m + r, 0.5 * p.platform_length_m - r, n)
-    ys = np.linspace(-0.5 * p.platform_width_m + r, 0.5 * p.platform_width_m - r, n)
+    if p.resolved_base_contact == "envelope":
+        cx, cy = contact_cell_m(p)
+        xs = -0.5 * p.platform_length_m + cx * (np.arange(n) + 0.5)
+        ys = -0.5 * p.platform_width_m + cy * (np.arange(n) + 0.5)
+    else:
+        xs = np.linspace(-0.5 * p.platform_length_m + r, 0.5 * p.platform_length_m - r, n)
+        ys = np.linspace(-0.5 * p.platform_width_m + r, 0.5 * p.platform_width_m - r, n)
     gx, gy = np.meshgrid(xs, ys, indexing="ij")
     return np.stack([gx.ravel(), gy.ravel(),
                      np.full(n * n, -0.5 * p.platform_thickness_m + r)], axis=1)
@@ -296,30 +311,72 @@ _BED_FIELDS = ("substrate", "bed_seed", "bed_length_m", "bed_width_m", "bed_behi
                "bed_resolution_m", "bed_slope_deg", "ripple_wavelength_m",
                "ripple_amplitude_m", "bed_feature", "feature_x_m", "feature_height_m",
                "feature_width_m", "bed_file", "bed_file_size_m", "bed_file_height_m")
-_bed_cache: dict[tuple[Any, ...], tuple[hbed.Grid, np.ndarray]] = {}
+_bed_cache: dict[tuple[Any, ...], BedLayers] = {}
+
+
+@dataclass(frozen=True)
+class BedLayers:
+    """A heightfield bed of ``p`` on its ``grid``: the ``grains`` (m, on a level base), the
+    large-scale ``shape`` (slope, ripples, feature, user file) and their sum ``elevation``
+    (what :func:`hopper_mj.bed.generate_elevation` returns). Read-only arrays."""
+
+    grid: hbed.Grid
+    grains: np.ndarray
+    shape: np.ndarray
+    elevation: np.ndarray
+
+
+def bed_layers(p: HopperParams) -> BedLayers:
+    """The heightfield bed of ``p`` in its layers, cached for the last few bed parameter
+    sets (a model is compiled several times while it is built, and replays rebuild it).
+    A user's bed_file is re-read every time."""
+    key = tuple(getattr(p, f) for f in _BED_FIELDS)
+    if p.bed_file is None and key in _bed_cache:
+        return _bed_cache[key]
+    grid = hbed.bed_grid(p)
+    grains, shape = hbed.grain_elevation(p, grid), hbed.shape_elevation(p, grid)
+    layers = BedLayers(grid, grains, shape, grains + shape)
+    for a in (layers.grains, layers.shape, layers.elevation):
+        a.setflags(write=False)
+    if p.bed_file is None:
+        while len(_bed_cache) >= 2:
+            _bed_cache.pop(next(iter(_bed_cache)))
+        _bed_cache[key] = layers
+    return layers
 
 
 def bed_elevation(p: HopperParams) -> tuple[hbed.Grid, np.ndarray]:
-    """(grid, elevation m) of ``p``'s heightfield bed (:func:`hopper_mj.bed.generate_elevation`),
-    cached for the last few bed parameter sets (a model is compiled several times while
-    it is built, and replays rebuild it). A user's bed_file is re-read every time."""
-    key = tuple(getattr(p, f) for f in _BED_FIELDS)
-    if p.bed_file is not None:
-        return hbed.generate_elevation(p)
-    if key not in _bed_cache:
-        while len(_bed_cache) >= 2:
-            _bed_cache.pop(next(iter(_bed_cache)))
-        grid, elev = hbed.generate_elevation(p)
-        elev.setflags(write=False)
-        _bed_cache[key] = (grid, elev)
-    return _bed_cache[key]
+    """(grid, elevation m) of ``p``'s heightfield bed (:func:`hopper_mj.bed.generate_elevation`,
+    through the cache of :func:`bed_layers`)."""
+    layers = bed_layers(p)
+    return layers.grid, layers.elevation
+
+
+def contact_cell_m(p: HopperParams) -> tuple[float, float]:
+    """(x, y) size of the base cell each contact sphere stands for (base_contact="envelope"):
+    the base divided into contact_spheres x contact_spheres equal cells."""
+    n = p.contact_spheres
+    return p.platform_length_m / n, p.platform_width_m / n
+
+
+def contact_elevation(p: HopperParams, layers: BedLayers) -> np.ndarray | None:
+    """The surface the base collides with on a heightfield, or None for the bed itself:
+    for base_contact="envelope" the grains' upper envelope over one base cell
+    (:func:`hopper_mj.bed.upper_envelope_m`) plus the large-scale shape, so each sphere
+    rests on the highest grain top in its cell and the flat base on the highest grains
+    under it. The shape is added after the envelope: over a slope the envelope of the
+    whole surface would lift a base parallel to the slope by tan(grade) x half a cell."""
+    if p.resolved_base_contact != "envelope":
+        return None
+    return hbed.upper_envelope_m(layers.grid, layers.grains, contact_cell_m(p)) + layers.shape
 
 
 def start_support_m(p: HopperParams, grid: hbed.Grid, elev: np.ndarray) -> float:
-    """Elevation (m) at which the level base, centred at x = y = 0, rests on the bed: the
-    highest contact sphere's support, or for the box the highest vertex under it. The
-    builder lowers the bed by this, so the base starts initial_gap_m above its rest."""
-    if p.resolved_base_contact == "spheres":
+    """Elevation (m) at which the level base, centred at x = y = 0, rests on the surface
+    ``elev`` it collides with: the highest contact sphere's support, or for the box the
+    highest vertex under it. The builder lowers the bed by this, so the base starts
+    initial_gap_m above its rest."""
+    if p.resolved_base_contact != "box":
         pos = contact_sphere_positions(p)
         r = p.resolved_contact_sphere_radius_m
         return float(np.max(hbed.sphere_support_m(grid, elev, pos[:, :2], r)))
@@ -333,7 +390,8 @@ def _fill_aero_numeric(spec: mujoco.MjSpec, p: HopperParams, *, scene: bool) -> 
     """Write the suction law into the ``hopper_aero`` numeric (ids from a trial compile)."""
     model = spec.compile()
     body_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, PLATFORM)
-    bed_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "bed") if scene else -1
+    # the gaps are measured to the surface the base rests on (hbed.BedSurface.from_model)
+    bed_id = hbed.BedSurface.from_model(model).geom_id if scene else -1
     on = p.aero
     data = aero.pack(
         body_id=body_id, bed_geom_id=bed_id, mass_kg=p.mass_kg, omega_rad_s=p.omega_rad_s,

@@ -30,7 +30,7 @@ DRIVES = ("constant", "dc")
 CUTOFFS = ("exp", "cubic")
 BEDS = ("plane", "heightfield")
 BED_FEATURES = ("none", "step", "bump", "crater")
-BASE_CONTACTS = ("box", "spheres")
+BASE_CONTACTS = ("box", "envelope", "spheres")
 
 # Heightfield beds (hopper_mj.bed, docs/heightfield.md). Resolution: 5 samples per grain
 # diameter, but no finer than BED_MIN_RESOLUTION_M (then the whole number of samples per
@@ -90,10 +90,14 @@ class HopperParams:
     and a user's elevation ``bed_file`` (.npy heights in m, or a greyscale PNG with
     ``bed_file_height_m`` the height of white) spanning ``bed_file_size_m`` = (x, y) m
     from the bed's start (None: the whole bed). ``base_contact``: how the base touches the
-    bed, "box" (the foam box itself; default on the plane) or "spheres" (an
-    ``contact_spheres`` x ``contact_spheres`` grid of spheres of ``contact_sphere_radius_m``
-    whose bottoms are the base's underside; default on a heightfield, see
-    docs/heightfield.md). ``aero_patches_heightfield`` replaces ``aero_patches`` on a
+    bed: "box" (the foam box itself; default on the plane); "envelope" (default on a
+    heightfield): a ``contact_spheres`` x ``contact_spheres`` grid of spheres of
+    ``contact_sphere_radius_m`` at the centres of as many equal cells of the base, bottoms
+    on its underside, touching the bed's upper envelope over one cell (the highest grain
+    top within a cell-sized window), so the flat base rests on the highest grains under
+    it; "spheres": the same kind of grid, inset one radius from the edges, touching the
+    grains themselves (the spheres reach into the hollows; kept for comparison). See
+    docs/heightfield.md. ``aero_patches_heightfield`` replaces ``aero_patches`` on a
     heightfield (a finer sampling of the gap over the grains).
     """
 
@@ -301,10 +305,10 @@ class HopperParams:
 
     @property
     def resolved_base_contact(self) -> str:
-        """``base_contact``, else "box" on the plane and "spheres" on a heightfield."""
+        """``base_contact``, else "box" on the plane and "envelope" on a heightfield."""
         if self.base_contact is not None:
             return self.base_contact
-        return "box" if self.bed == "plane" else "spheres"
+        return "box" if self.bed == "plane" else "envelope"
 
     @property
     def resolved_contact_sphere_radius_m(self) -> float:

@@ -168,3 +168,22 @@ def test_resolution_rule():
         57.5e-6)
     assert HopperParams(substrate="glass").resolved_bed_resolution_m == 0.5e-3
     assert HopperParams(bed_resolution_m=0.2e-3).resolved_bed_resolution_m == 0.2e-3
+
+
+def test_upper_envelope_is_the_highest_grain_within_a_cell_window():
+    """base_contact="envelope": each vertex takes the highest elevation within the window
+    centred on it (odd whole cells), so a lone grain becomes a plateau one window wide and
+    the envelope never lies below the bed."""
+    grid = hbed.Grid(0.0, 0.0, 1e-4, 41, 61)
+    elev = np.zeros((grid.nrow, grid.ncol))
+    elev[20, 30] = 1e-3  # one tall grain top
+    env = hbed.upper_envelope_m(grid, elev, (1.0e-3, 0.6e-3))  # 11 x 7 cells
+    rows, cols = np.nonzero(env == 1e-3)
+    assert (rows.min(), rows.max(), cols.min(), cols.max()) == (17, 23, 25, 35)
+    assert np.count_nonzero(env) == 7 * 11
+    rng = np.random.default_rng(0)
+    rough = rng.uniform(0.0, 1e-3, (grid.nrow, grid.ncol))
+    env = hbed.upper_envelope_m(grid, rough, (0.5e-3, 0.5e-3))
+    assert np.all(env >= rough)
+    i, j = 10, 10  # exactly the max over the 5 x 5 window
+    assert env[i, j] == rough[i - 2: i + 3, j - 2: j + 3].max()

@@ -11,7 +11,7 @@ import pytest
 
 from hopper_mj import aero, native
 from hopper_mj import model as hm
-from hopper_mj.bed import BED_GEOM, BedSurface, bed_height_m
+from hopper_mj.bed import BED_GEOM, CONTACT_BED_GEOM, BedSurface, bed_height_m
 from hopper_mj.params import HopperParams
 from hopper_mj.simulate import run
 from reduced import paper
@@ -35,11 +35,17 @@ def _away(model: mujoco.MjModel) -> mujoco.MjData:
     return d
 
 
-def test_height_function_matches_mujoco_ray_casts(sloped_model):
+@pytest.mark.parametrize("geom", [BED_GEOM, CONTACT_BED_GEOM])
+def test_height_function_matches_mujoco_ray_casts(sloped_model, geom):
+    """Both hfields: the bed that is seen and sucks (group 0) and the upper envelope the
+    base collides with (base_contact="envelope", invisible group 3)."""
     m = sloped_model
     d = _away(m)
-    bed = BedSurface.from_model(m)
+    gid = m.geom(geom).id
+    bed = BedSurface.from_model(m, gid)
     assert bed.kind == "heightfield"
+    groups = np.zeros(6, np.uint8)
+    groups[m.geom_group[gid]] = 1
     x0, x1, y0, y1 = bed.extent_m
     rng = np.random.default_rng(7)
     dx, dy = bed.cell_m
@@ -54,19 +60,21 @@ def test_height_function_matches_mujoco_ray_casts(sloped_model):
     top = 0.2
     got = np.empty(len(pts))
     for k, (x, y) in enumerate(pts):
-        dist = mujoco.mj_ray(m, d, np.array([x, y, top]), np.array([0.0, 0.0, -1.0]), None, 1,
-                             -1, geomid)
-        assert geomid[0] == m.geom(BED_GEOM).id
+        dist = mujoco.mj_ray(m, d, np.array([x, y, top]), np.array([0.0, 0.0, -1.0]),
+                             groups, 1, -1, geomid)
+        assert geomid[0] == gid
         got[k] = top - dist
     assert np.abs(got - want).max() < 1e-12
 
 
-def test_height_function_matches_mujoco_contacts(sloped_model):
+@pytest.mark.parametrize("base_contact", ["envelope", "spheres"])
+def test_height_function_matches_mujoco_contacts(base_contact):
     """Contact spheres pressed into the bed at random places: each contact's point on the
-    bed side lies on the surface of :func:`bed_height_m`."""
-    m = sloped_model
-    bed = BedSurface.from_model(m)
-    bed_id = m.geom(BED_GEOM).id
+    bed side lies on the surface of :func:`bed_height_m` of the hfield they collide with
+    (the upper envelope for "envelope", the grains for "spheres")."""
+    m = hm.build_model(dataclasses.replace(SLOPED, base_contact=base_contact))
+    bed_id = m.geom(CONTACT_BED_GEOM if base_contact == "envelope" else BED_GEOM).id
+    bed = BedSurface.from_model(m, bed_id)
     d = mujoco.MjData(m)
     rng = np.random.default_rng(11)
     checked = walls = 0
@@ -132,38 +140,75 @@ def test_native_suction_equals_python_on_heightfields(params):
 
 
 def test_suction_sees_the_grains_below_each_patch():
-    """A level platform over the bed: each patch's gap is its height above the bed directly
-    below it, so riding on tall grains gives less suction than the same height on a plane."""
+    """A level platform resting on millet: each patch's gap is its height above the surface
+    the base rests on directly below it (the grains' upper envelope), so riding on the tall
+    grains under some cells, it feels less suction than at the same height on a plane."""
     p = HopperParams(substrate="millet", alpha_z=2.0, **SHORT)
     m = hm.build_model(p)
     law = aero.law_of(m)
+    assert law.bed.geom_id == m.geom(CONTACT_BED_GEOM).id
     d = mujoco.MjData(m)
     mujoco.mj_resetDataKeyframe(m, d, 0)
     mujoco.mj_forward(m, d)
     b = m.body(hm.PLATFORM).id
-    r, f = law.patch_forces(d.xpos[b], d.xmat[b].reshape(3, 3), np.array([0, 0, -0.1]),
-                            np.zeros(3))
+    vel = np.array([0, 0, -0.1])
+    r, f = law.patch_forces(d.xpos[b], d.xmat[b].reshape(3, 3), vel, np.zeros(3))
     pts = (r + d.xpos[b][:, None]).T
     gap = pts[:, 2] - bed_height_m(law.bed, pts[:, :2])
-    expect = -law.mass_kg * law.omega_rad_s * law.patch_weight * law.alpha_z * (-0.1) \
+    expect = -law.mass_kg * law.omega_rad_s * law.patch_weight * law.alpha_z * vel[2] \
         * np.exp(-np.maximum(gap, 0) / law.amplitude_m / law.h)
     assert np.allclose(f[2], expect, rtol=1e-12, atol=0)
-    assert np.ptp(gap) > 0.3 * paper.substrate("millet").grain_diameter_m  # grains seen
     assert len(gap) == p.aero_patches_heightfield**2
+    # the base starts initial_gap_m above its highest support: every patch is above the
+    # surface, by amounts that differ with the grain tops under each
+    assert gap.min() > 0.5 * p.initial_gap_m
+    assert np.ptp(gap) > 0.1 * paper.substrate("millet").grain_diameter_m
+    # the plane at the same height above its rest (patch weights sum to 1 on both)
+    mp = hm.build_model(HopperParams(substrate="millet", alpha_z=2.0))
+    dp = mujoco.MjData(mp)
+    mujoco.mj_resetDataKeyframe(mp, dp, 0)
+    mujoco.mj_forward(mp, dp)
+    _, fp = aero.law_of(mp).patch_forces(dp.xpos[b], dp.xmat[b].reshape(3, 3), vel,
+                                         np.zeros(3))
+    assert 0 < f[2].sum() < 0.9 * fp[2].sum()  # less suction on the grains
 
 
 def test_heightfield_model_structure_and_rebuild():
     p = HopperParams(substrate="cornmeal", **SHORT)
+    assert p.resolved_base_contact == "envelope"
     m = hm.build_model(p)
-    assert m.nhfield == 1 and m.geom(BED_GEOM).type == mujoco.mjtGeom.mjGEOM_HFIELD
+    assert m.nhfield == 2 and m.geom(BED_GEOM).type == mujoco.mjtGeom.mjGEOM_HFIELD
     base = m.geom(hm.BASE).id
     assert m.geom_contype[base] == 0 and m.geom_conaffinity[base] == 0
-    n = p.contact_spheres**2
+    # the grains are seen and sucked, the envelope is what the spheres collide with
+    bed, env = m.geom(BED_GEOM), m.geom(CONTACT_BED_GEOM)
+    assert bed.contype[0] == 0 and bed.conaffinity[0] == 0
+    assert env.contype[0] == 1 and env.conaffinity[0] == 1 and env.group[0] >= 3
+    grains, top = BedSurface.from_model(m, bed.id), BedSurface.from_model(m, env.id)
+    assert BedSurface.from_model(m).geom_id == env.id  # what the recorder and the suction use
+    law = aero.AeroLaw.from_model(m)
+    assert law.bed.geom_id == env.id
+    xy = np.random.default_rng(2).uniform([-0.02, -0.02], [0.08, 0.02], size=(500, 2))
+    assert np.all(bed_height_m(top, xy) >= bed_height_m(grains, xy) - 1e-9)  # an envelope
+    n = p.contact_spheres
     r = p.resolved_contact_sphere_radius_m
-    for k in range(n):
-        g = m.geom(hm.CONTACT_SPHERE.format(k))
-        assert g.size[0] == r and g.pos[2] == pytest.approx(-0.5 * p.platform_thickness_m + r)
+    cx, cy = hm.contact_cell_m(p)
+    assert (cx, cy) == pytest.approx((p.platform_length_m / n, p.platform_width_m / n))
+    pos = np.array([m.geom(hm.CONTACT_SPHERE.format(k)).pos for k in range(n * n)])
+    assert np.allclose(m.geom_size[[m.geom(hm.CONTACT_SPHERE.format(k)).id
+                                    for k in range(n * n)], 0], r)
+    assert np.allclose(pos[:, 2], -0.5 * p.platform_thickness_m + r)
+    # at the centres of n x n equal cells covering the base
+    assert np.allclose(np.unique(pos[:, 0].round(12)),
+                       -0.5 * p.platform_length_m + cx * (np.arange(n) + 0.5))
+    assert np.allclose(np.unique(pos[:, 1].round(12)),
+                       -0.5 * p.platform_width_m + cy * (np.arange(n) + 0.5))
     assert hm.total_mass_kg(m) == pytest.approx(p.mass_kg, rel=1e-12)  # spheres massless
+    # "spheres" (kept for comparison): one hfield, inset one radius from the edges
+    ms = hm.build_model(dataclasses.replace(p, base_contact="spheres"))
+    assert ms.nhfield == 1 and ms.geom(BED_GEOM).contype[0] == 1
+    assert ms.geom(hm.CONTACT_SPHERE.format(0)).pos[0] == pytest.approx(
+        -0.5 * p.platform_length_m + r)
     # the same params (and bed_seed) rebuild the identical bed; another seed does not
     again = hm.build_model(p)
     assert np.array_equal(m.hfield_data, again.hfield_data)
@@ -199,34 +244,27 @@ def _footprint_error_m(p: HopperParams, bed: BedSurface, pos: np.ndarray, quat: 
 
 
 # The issue's criterion: the base sits within 0.1 grain diameters of the highest grain tops
-# under it. Monodisperse beds meet it; the polydisperse ones do not yet: their tallest grains
-# can stand between the 6 x 6 contact spheres (known failures, kept strict so that a fix
-# shows up; the numbers are in docs/heightfield.md).
+# under it (neither more than that below them nor above them). base_contact="envelope" (the
+# default on a heightfield) meets it on every substrate; the "spheres" grid, whose spheres
+# reach into the hollows, did not on the polydisperse beds (docs/heightfield.md).
 REST_TOLERANCE_D = 0.1
-KNOWN_REST_FAILURES = {
-    "millet": "1.7-2.2 mm grains: the tallest stands 0.20-0.24 d above the underside",
-    "salt": "0.25-0.5 mm grains: the tallest stands 0.64 d above it and the base sinks 0.06 d",
-}
 
 
-def _substrates(names):
-    return [pytest.param(n, marks=pytest.mark.xfail(strict=True, reason=KNOWN_REST_FAILURES[n]))
-            if n in KNOWN_REST_FAILURES else n for n in names]
-
-
-def rest_check(substrate: str, duration_s: float) -> dict[str, float]:
+def rest_check(substrate: str, duration_s: float, *, base_contact: str | None = None,
+               solref_timeconst_s: float | None = paper.SOLID_CONTACT_TIMECONST_S
+               ) -> dict[str, float]:
     """Rest the platform on a level bed for duration_s, vibrating gently (20 Hz, Gamma
-    0.48 < 1: it never lifts off), and measure where it sits."""
-    # The contact representation (spheres on the hfield: no sinking, no fall-through, no
-    # 50-contact strip) is tested with the solid-bed contact; the granular compliance of
-    # the default (5e-4 s) lowers the resting base by a further ~0.02 d on poppy seeds by
+    0.48 < 1: it never lifts off), and measure where it sits relative to the grains."""
+    # The contact representation (no sinking, no fall-through, no 50-contact strip) is
+    # tested with the solid-bed contact; the granular compliance of the default
+    # (solref_timeconst_s=None: 5e-4 s) lowers the resting base by a further ~0.02 d by
     # design (docs/heightfield.md).
     p = HopperParams(substrate=substrate, frequency_hz=20.0, initial_gap_m=0.0,
-                     solref_timeconst_s=paper.SOLID_CONTACT_TIMECONST_S,
+                     solref_timeconst_s=solref_timeconst_s, base_contact=base_contact,
                      bed="heightfield", bed_length_m=0.1, bed_width_m=0.06, bed_behind_m=0.03)
     m = hm.build_model(p)
     tr = run(p, duration_s=duration_s, seed=0, model=m, sample_hz=100.0)
-    bed = BedSurface.from_model(m)
+    bed = BedSurface.from_model(m, m.geom(BED_GEOM).id)  # the grains themselves
     d = max(paper.substrate(substrate).grain_diameter_m, 0.1e-3)
     late = slice(len(tr) // 2, None)  # after settling into its rest
     err = np.array([_footprint_error_m(p, bed, tr.pos_m[i], tr.quat[i])
@@ -241,22 +279,21 @@ def rest_check(substrate: str, duration_s: float) -> dict[str, float]:
 def _assert_rests(substrate: str, r: dict[str, float]) -> None:
     tol = REST_TOLERANCE_D
     assert r["err_max_d"] < tol  # no grain stands above the underside by more than tol d
-    assert r["err_min_d"] > -0.05  # and it does not float: it touches the highest tops
+    assert r["err_min_d"] > -tol  # and it does not float above the highest tops by more
     assert abs(r["z_drift_d"]) < 0.02  # no sinking (the second half of the rest)
     assert r["in_contact"] > 0.9  # resting (the soft contacts of a rocking rest chatter)
-    # no spurious tipping: at most the tilt the highest grains' heights allow
     # no spurious tipping: the base's ends differ in height by no more than the relief of the
     # bed under it (the grain tops it can rest on) allows, plus the resting tolerance
     assert np.radians(r["tilt_max_deg"]) * 0.04 < (r["relief_d"] + tol) * r["d"]
 
 
-@pytest.mark.parametrize("substrate", _substrates(["poppy", "cornmeal", "millet"]))
+@pytest.mark.parametrize("substrate", ["poppy", "cornmeal", "millet", "salt"])
 def test_platform_rests_on_the_grain_tops_short(substrate):
     _assert_rests(substrate, rest_check(substrate, 0.3))
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("substrate", _substrates(list(paper.SUBSTRATES)))
+@pytest.mark.parametrize("substrate", list(paper.SUBSTRATES))
 def test_platform_rests_on_the_grain_tops_10s(substrate):
     _assert_rests(substrate, rest_check(substrate, 10.0))
 
@@ -276,3 +313,19 @@ def test_simulate_on_a_heightfield_is_deterministic_and_replayable(tmp_path):
     assert np.array_equal(rebuilt.hfield_data, hm.build_model(a.params).hfield_data)
     again = run(loaded.params, duration_s=0.02, seed=loaded.seed, model=rebuilt)
     assert np.array_equal(again.qpos, a.qpos)
+
+
+def test_envelope_follows_the_large_scale_shape():
+    """The envelope is taken of the grains alone and the shape added after it: on a
+    grainless sloped, rippled bed (glass) the surface the base touches is the bed itself
+    (an envelope of the whole surface would lift a base lying along an 8 deg slope by
+    tan 8 deg x half a cell, 0.5 mm), and on grains it rises above the bed by at most the
+    grains' own relief."""
+    shape = dict(bed_slope_deg=8.0, ripple_amplitude_m=0.3e-3, ripple_wavelength_m=0.02, **SHORT)
+    glass = HopperParams(substrate="glass", **shape)
+    layers = hm.bed_layers(glass)
+    assert np.array_equal(hm.contact_elevation(glass, layers), layers.elevation)
+    poppy = HopperParams(substrate="poppy", **shape)
+    layers = hm.bed_layers(poppy)
+    lift = hm.contact_elevation(poppy, layers) - layers.elevation
+    assert lift.min() >= 0 and lift.max() <= np.ptp(layers.grains) + 1e-12

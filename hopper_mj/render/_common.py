@@ -110,17 +110,16 @@ class Framing:
 
 
 def mechanism_top_z(model: Any, qpos: np.ndarray) -> float:
-    """Highest point (m) of the model's geoms other than the bed, posed at ``qpos``
-    (of each geom's bounding box, so exact for the axis-aligned platform)."""
+    """Highest point (m) of the model's geoms other than the static ones (the bed), posed
+    at ``qpos`` (of each geom's bounding box, so exact for the axis-aligned platform)."""
     import mujoco
 
     data = mujoco.MjData(model)
     data.qpos[:] = qpos
     mujoco.mj_kinematics(model, data)
-    bed = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "bed")
     tops = []
     for i in range(model.ngeom):
-        if i == bed:
+        if model.geom_bodyid[i] == 0:
             continue
         row = data.geom_xmat[i].reshape(3, 3)[2]  # world z of the geom's local axes
         center, half = model.geom_aabb[i, :3], model.geom_aabb[i, 3:]
