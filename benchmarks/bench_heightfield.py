@@ -1,8 +1,10 @@
 """Step cost on heightfield beds against the plane bed, and the wall time of a 2 s run.
 
-Prints, per substrate: the bed's size and generation time, the median cost of mj_step
-(native suction callback) while the platform hops at 5.5 V, its ratio to the plane bed,
-and the wall time of a full ``hopper_mj.simulate`` run. Measures and prints; never
+Prints, per substrate and contact representation (``base_contact``: "envelope", the
+default on a heightfield, and "spheres"): the bed's size and generation time, the median
+cost of mj_step (native suction callback) while the platform hops at 5.5 V, its ratio to
+the plane bed in the same process, and the wall time of a full ``hopper_mj.simulate`` run
+(model building included). Measures and prints; never
 passes or fails on time (the machine is shared; numbers are noisy).
 
     .venv/bin/python benchmarks/bench_heightfield.py [--steps 5000] [--run-s 2.0]
@@ -43,22 +45,27 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=5000)
     ap.add_argument("--run-s", type=float, default=2.0)
     ap.add_argument("--substrates", nargs="*", default=["poppy", "cornmeal", "millet"])
+    ap.add_argument("--contacts", nargs="*", default=["envelope", "spheres"])
     args = ap.parse_args()
     plane = step_cost_us(HopperParams(voltage_v=5.5), args.steps)
     print(f"plane bed: {plane:.1f} us/step (box base, 4 x 4 suction patches)")
-    print(f"{'substrate':10s} {'grid':>12s} {'cell mm':>8s} {'gen s':>6s} {'us/step':>8s} "
-          f"{'/ plane':>7s} {args.run_s:g} s run wall s")
+    print(f"{'substrate':10s} {'contact':9s} {'grid':>12s} {'cell mm':>8s} {'gen s':>6s} "
+          f"{'us/step':>8s} {'/ plane':>7s} {args.run_s:g} s run wall s")
     for sub in args.substrates:
-        p = HopperParams(substrate=sub, voltage_v=5.5, bed="heightfield")
-        t0 = time.perf_counter()
-        grid, _ = hbed.generate_elevation(p)
-        gen = time.perf_counter() - t0
-        cost = step_cost_us(p, args.steps)
-        t0 = time.perf_counter()
-        simulate(substrate=sub, voltage_v=5.5, bed="heightfield", duration_s=args.run_s, seed=0)
-        wall = time.perf_counter() - t0
-        print(f"{sub:10s} {grid.nrow:5d}x{grid.ncol:<6d} {1e3 * grid.cell_m:8.3f} {gen:6.2f} "
-              f"{cost:8.1f} {cost / plane:7.2f} {wall:8.1f}")
+        for contact in args.contacts:
+            p = HopperParams(substrate=sub, voltage_v=5.5, bed="heightfield",
+                             base_contact=contact)
+            t0 = time.perf_counter()
+            grid, _ = hbed.generate_elevation(p)
+            gen = time.perf_counter() - t0
+            cost = step_cost_us(p, args.steps)
+            t0 = time.perf_counter()
+            simulate(substrate=sub, voltage_v=5.5, bed="heightfield", base_contact=contact,
+                     duration_s=args.run_s, seed=0)
+            wall = time.perf_counter() - t0
+            print(f"{sub:10s} {contact:9s} {grid.nrow:5d}x{grid.ncol:<6d} "
+                  f"{1e3 * grid.cell_m:8.3f} {gen:6.2f} {cost:8.1f} {cost / plane:7.2f} "
+                  f"{wall:8.1f}", flush=True)
     t0 = time.perf_counter()
     simulate(substrate="poppy", voltage_v=5.5, duration_s=args.run_s, seed=0)
     print(f"plane {args.run_s:g} s run: {time.perf_counter() - t0:.1f} s wall")

@@ -23,6 +23,10 @@ import numpy as np
 from hopper_mj.sweep import run_sweep
 
 SEEDS = (0, 1, 2)
+# the grain study's beds: the plane (the foam box on it), and heightfields with the default
+# contact (the base on the grains' upper envelope) and the spheres-in-the-grains comparison
+BEDS_AND_CONTACTS = (("plane", "box"), ("heightfield", "envelope"), ("heightfield", "spheres"))
+SLOPE_VOLTAGES_V = (3.0, 5.5)
 DURATION_S = 0.6
 BED_LENGTH_M = 0.35  # 0.6 s at up to 40 cm/s plus the start margin
 
@@ -134,7 +138,9 @@ def grain_study(out_dir: str | Path, *, substrates: Sequence[str] = ("cornmeal",
                 seeds: Sequence[int] = SEEDS, duration_s: float = DURATION_S,
                 max_workers: int | None = None) -> list[dict[str, Any]]:
     """Speed, hop height, pitch/roll and heading drift against grain size, plane vs
-    heightfield, at each voltage. Writes grain_study.png and returns the summary rows."""
+    heightfield, at each voltage; on the heightfield with both contact representations
+    (base_contact "envelope", the default, and "spheres"), to show how the gait depends on
+    the choice. Writes grain_study.png and returns the summary rows."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -143,11 +149,11 @@ def grain_study(out_dir: str | Path, *, substrates: Sequence[str] = ("cornmeal",
     from reduced import paper
 
     out = Path(out_dir)
-    axes = [{"substrate": s, "voltage_v": v, "bed": b} for s in substrates for v in voltages
-            for b in ("plane", "heightfield")]
+    axes = [{"substrate": s, "voltage_v": v, "bed": b, "base_contact": c}
+            for s in substrates for v in voltages for b, c in BEDS_AND_CONTACTS]
     res = run_sweep(study_point, _points({}, axes, seeds, duration_s), out / "sweeps" / "grain",
                     max_workers=max_workers, description="grain study")
-    summ = _summary(res.rows, ("substrate", "voltage_v", "bed"))
+    summ = _summary(res.rows, ("substrate", "voltage_v", "bed", "base_contact"))
     for s in summ:
         s["grain_diameter_mm"] = 1e3 * paper.substrate(s["substrate"]).grain_diameter_m
     cols = [("speed_cm_s", "speed [cm/s]"), ("median_hop_height_a", "median hop [A]"),
@@ -156,11 +162,12 @@ def grain_study(out_dir: str | Path, *, substrates: Sequence[str] = ("cornmeal",
     fig, axs = plt.subplots(2, 3, figsize=(11, 6), layout="constrained")
     for ax, (col, label) in zip(axs.ravel(), cols, strict=True):
         for v, mk in zip(voltages, ("-", "--"), strict=False):
-            for b, c in (("plane", "C0"), ("heightfield", "C3")):
-                sel = sorted((s for s in summ if s["voltage_v"] == v and s["bed"] == b),
+            for (b, con), c in zip(BEDS_AND_CONTACTS, ("C0", "C3", "C7"), strict=True):
+                sel = sorted((s for s in summ if s["voltage_v"] == v and s["bed"] == b
+                              and s["base_contact"] == con),
                              key=lambda s: s["grain_diameter_mm"])
                 _errorbars(ax, [s["grain_diameter_mm"] for s in sel], sel, col, color=c,
-                           linestyle=mk, label=f"{b} {v:g} V")
+                           linestyle=mk, label=f"{b} ({con}) {v:g} V")
         ax.set(xlabel="grain diameter [mm]", ylabel=label)
     axs[0, 0].legend(fontsize=7)
     fig.suptitle(f"grain size: mean +- std over seeds {list(seeds)}, {duration_s:g} s runs")
@@ -230,38 +237,42 @@ def _platform_point(*, study: str, **kw: Any) -> dict[str, Any]:
 
 def slope_study(out_dir: str | Path, *, slopes_deg: Sequence[float] = (-10.0, -5.0, 0.0,
                 2.5, 5.0, 7.5, 10.0, 15.0, 20.0), substrate: str = "poppy",
-                voltage_v: float = 5.5, seeds: Sequence[int] = SEEDS,
+                voltages: Sequence[float] = SLOPE_VOLTAGES_V, seeds: Sequence[int] = SEEDS,
                 duration_s: float = DURATION_S, max_workers: int | None = None
                 ) -> list[dict[str, Any]]:
-    """Speed along +x against the bed's grade (positive: uphill); the steepest grade
-    climbed is the largest slope whose every seed still moves uphill. Writes
-    slope_study.png."""
+    """Speed along +x against the bed's grade (positive: uphill) at each voltage; the
+    steepest grade climbed (``steepest_climbed_deg`` of every row at that voltage) is the
+    largest slope whose every seed still moves uphill. Writes slope_study.png."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     out = Path(out_dir)
-    base = {"substrate": substrate, "voltage_v": voltage_v, "bed": "heightfield"}
-    axes = [{"bed_slope_deg": s} for s in slopes_deg]
+    base = {"substrate": substrate, "bed": "heightfield"}
+    axes = [{"voltage_v": v, "bed_slope_deg": s} for v in voltages for s in slopes_deg]
     res = run_sweep(study_point, _points(base, axes, seeds, duration_s), out / "sweeps" / "slope",
                     max_workers=max_workers, description="slope study")
-    summ = _summary(res.rows, ("bed_slope_deg",))
-    summ.sort(key=lambda s: s["bed_slope_deg"])
-    climbed = [s["bed_slope_deg"] for s in summ
-               if s["bed_slope_deg"] > 0 and s.get("speed_cm_s_min", -1) > 0]
-    steepest = max(climbed) if climbed else 0.0
+    summ = _summary(res.rows, ("voltage_v", "bed_slope_deg"))
+    summ.sort(key=lambda s: (s["voltage_v"], s["bed_slope_deg"]))
     fig, ax = plt.subplots(figsize=(6, 4), layout="constrained")
-    _errorbars(ax, [s["bed_slope_deg"] for s in summ], summ, "speed_cm_s", color="C0")
+    steepest: dict[float, float] = {}
+    for v, c in zip(voltages, ("C0", "C3", "C2", "C1"), strict=False):
+        sel = [s for s in summ if s["voltage_v"] == v]
+        climbed = [s["bed_slope_deg"] for s in sel
+                   if s["bed_slope_deg"] > 0 and s.get("speed_cm_s_min", -1) > 0]
+        steepest[v] = max(climbed) if climbed else 0.0
+        for s in sel:
+            s["steepest_climbed_deg"] = steepest[v]
+        _errorbars(ax, [s["bed_slope_deg"] for s in sel], sel, "speed_cm_s", color=c,
+                   label=f"{v:g} V (steepest climbed {steepest[v]:g} deg)")
+        ax.axvline(steepest[v], color=c, ls="--", lw=0.8)
     ax.axhline(0, color="k", lw=0.5)
-    ax.axvline(steepest, color="C3", ls="--", label=f"steepest climbed {steepest:g} deg")
     ax.set(xlabel="grade [deg] (positive: uphill)", ylabel="speed along +x [cm/s]",
-           title=f"{substrate} {voltage_v:g} V, seeds {list(seeds)}, {duration_s:g} s")
-    ax.legend()
+           title=f"{substrate} heightfield, seeds {list(seeds)}, {duration_s:g} s")
+    ax.legend(fontsize=8)
     _save_fig(fig, out / "slope_study.png", {"study": "slope", "summary": summ,
                                              "steepest_climbed_deg": steepest})
-    for s in summ:
-        s["steepest_climbed_deg"] = steepest
     return summ
 
 
@@ -305,14 +316,15 @@ def write_all(out_dir: str | Path = "docs/studies", *, quick: bool = False,
         f"over seeds {list(seeds)} (the seed sets both the start jitter and the bed), "
         f"{dur:g} s runs, metrics after the first 10 motor periods. Free joint, constant "
         "drive, default parameters otherwise; heightfield beds as docs/heightfield.md "
-        "describes (6 x 6 contact spheres, 8 x 8 suction patches). `tumbled`: fraction of "
+        "describes (6 x 6 contact spheres on the grains' upper envelope unless the row "
+        "says `spheres`, 8 x 8 suction patches). `tumbled`: fraction of "
         "seeds with |pitch| or |roll| > 30 deg. Raw points: `sweeps/*/table.csv`.",
         "",
         "## Grain size, plane vs heightfield",
         "",
         "![grain study](grain_study.png)",
         "",
-        _table(grain, ("substrate", "voltage_v", "bed"), gcols),
+        _table(grain, ("substrate", "voltage_v", "bed", "base_contact"), gcols),
         "## Platform size and motor placement (poppy seeds, heightfield, 5.5 V)",
         "",
         "![platform study](platform_study.png)",
@@ -320,14 +332,14 @@ def write_all(out_dir: str | Path = "docs/studies", *, quick: bool = False,
         _table([s for s in plat if s["study"] == "size"], ("platform_length_m",), gcols),
         _table([s for s in plat if s["study"] == "height"], ("motor_height_m",), gcols),
         _table([s for s in plat if s["study"] == "offset"], ("motor_offset_x_m",), gcols),
-        "## Slopes (poppy seeds, heightfield, 5.5 V)",
+        "## Slopes (poppy seeds, heightfield)",
         "",
         "![slope study](slope_study.png)",
         "",
-        _table(slope, ("bed_slope_deg",), ("speed_cm_s", "median_hop_height_a",
-                                           "pitch_rms_deg", "tumbled")),
-        f"Steepest uphill grade climbed by every seed: {slope[0]['steepest_climbed_deg']:g} deg"
-        if slope else "",
+        _table(slope, ("voltage_v", "bed_slope_deg"), ("speed_cm_s", "median_hop_height_a",
+                                                       "pitch_rms_deg", "tumbled")),
+        *sorted({f"Steepest uphill grade climbed by every seed at {s['voltage_v']:g} V: "
+                 f"{s['steepest_climbed_deg']:g} deg\n" for s in slope}),
         "",
     ]
     path = out / "README.md"
