@@ -180,19 +180,26 @@ def passive_callback(model: mujoco.MjModel, data: mujoco.MjData) -> None:
 
     Models without a ``hopper_aero`` numeric field are left untouched.
     """
-    wrench = reference_wrench(model, data)
-    if wrench is not None:
-        body = law_of(model).body_id
-        mujoco.mj_applyFT(model, data, *wrench, data.xpos[body], body, data.qfrc_passive)
+    law = _acting_law(model)
+    if law is not None:
+        force, torque = law.wrench(model, data)
+        body = law.body_id
+        mujoco.mj_applyFT(model, data, force, torque, data.xpos[body], body, data.qfrc_passive)
+
+
+def _acting_law(model: mujoco.MjModel) -> AeroLaw | None:
+    """The law of ``model`` if it applies anything (a bed, a nonzero coefficient), else None."""
+    law = law_of(model)
+    if law is None or law.bed.kind == "none" or (law.alpha_z == 0 and law.alpha_x == 0):
+        return None
+    return law
 
 
 def reference_wrench(model: mujoco.MjModel, data: mujoco.MjData
                      ) -> tuple[np.ndarray, np.ndarray] | None:
     """The Python law's (force, torque) now, or None where it applies nothing."""
-    law = law_of(model)
-    if law is None or law.bed.kind == "none" or (law.alpha_z == 0 and law.alpha_x == 0):
-        return None
-    return law.wrench(model, data)
+    law = _acting_law(model)
+    return None if law is None else law.wrench(model, data)
 
 
 _verified: dict[int, mujoco.MjModel] = {}

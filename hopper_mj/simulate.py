@@ -109,15 +109,6 @@ def _warnings(d: mujoco.MjData) -> dict[str, int]:
             if w.number}
 
 
-def _check(d: mujoco.MjData, p: HopperParams) -> None:
-    """SimulationDiverged on any MuJoCo warning or a non-finite state of ``d``."""
-    warn = _warnings(d)
-    finite = np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()
-    if warn or not finite:
-        what = ", ".join(f"{k} x{v}" for k, v in warn.items()) or "non-finite state"
-        _diverged(p, float(d.time), what)
-
-
 def debounce(takeoffs: Sequence[float], touchdowns: Sequence[float], min_flight_s: float
              ) -> tuple[np.ndarray, np.ndarray]:
     """Drop flights shorter than ``min_flight_s`` (a takeoff and the touchdown after it).

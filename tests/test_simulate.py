@@ -12,7 +12,7 @@ import hopper_mj
 from hopper_mj import model as hm
 from hopper_mj.errors import SimulationDiverged
 from hopper_mj.params import HopperParams
-from hopper_mj.simulate import _check, run
+from hopper_mj.simulate import advance, plan, run
 from hopper_mj.trajectory import Trajectory
 
 PERIODS = 12
@@ -140,13 +140,15 @@ def test_takeoffs_and_touchdowns_alternate():
 
 
 def test_divergence_is_reported_with_time_and_advice():
+    """The engine stops a run whose state goes non-finite, naming when and what to change."""
     p = HopperParams()
-    m = hm.build_model(p)
-    d = mujoco.MjData(m)
-    d.time = 0.0123
-    d.qvel[0] = np.nan
-    with pytest.raises(SimulationDiverged, match="timestep_s") as err:
-        _check(d, p)
+    run_plan = plan(p, duration_s=0.02)
+    m = run_plan.model
+    run_plan.state[0] = 0.0123  # the state's time
+    run_plan.state[1 + m.nq] = np.nan  # its first velocity
+    advice = r"t = 0.0123 s .*timestep_s=.*smaller timestep_s"
+    with pytest.raises(SimulationDiverged, match=advice) as err:
+        advance([run_plan])
     assert err.value.time_s == pytest.approx(0.0123)
 
 
