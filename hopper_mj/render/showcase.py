@@ -14,16 +14,12 @@ EXPOSURE_S = 2.0  # the paper's exposure
 
 
 def showcase(out_dir: str | os.PathLike = DEFAULT_DIR, *, seed: int = 0,
-             joint: str = "planar") -> list[Path]:
+             joint: str = "free") -> list[Path]:
     """Simulate poppy at 5.5 V for 2.1 s and write, into ``out_dir`` (each with its JSON
     sidecar): ``poppy_5v5_exposure.png`` (a 2 s dark-room long exposure of the LED),
     ``poppy_5v5_frame.png`` (a slow-motion video frame with the ruler and overlay) and
     ``poppy_5v5_xz.png`` (the LED's x-z path beside the reduced model's). Returns the
-    image paths.
-
-    ``joint="planar"`` (x and z slides, as the paper's 2D picture): with the free joint
-    this run rocks up and tips over within about half a second (hopper_mj as of this
-    writing), which shows the renderer but not the paper's wiggle loops."""
+    image paths. ``joint="planar"`` gives the paper's 2D picture (x and z slides only)."""
     import hopper_mj
     from hopper_mj.render import exposure, figures, videos
 
