@@ -38,7 +38,7 @@ BASE_CONTACTS = ("box", "envelope", "spheres")
 BED_SAMPLES_PER_GRAIN = 5
 BED_MIN_RESOLUTION_M = 0.05e-3
 BED_FLAT_RESOLUTION_M = 0.5e-3  # glass: nothing to resolve but the large-scale shape
-BED_MAX_SAMPLES = 40_000_000  # memory guard (float32 in the model, float64 in Python)
+BED_MAX_SAMPLES = 40_000_000  # memory guard (2 float32 hfields in the model, float64 in Python)
 CONTACT_SPHERE_MIN_RADIUS_M = 0.1e-3
 CONTACT_SPHERE_MAX_RADIUS_M = 1.0e-3
 CONTACT_SPHERE_RADIUS_GRAINS = 0.5  # default sphere radius, in grain diameters
@@ -249,7 +249,7 @@ class HopperParams:
                 f"bed_length_m={self.bed_length_m!r} x bed_width_m={self.bed_width_m!r} at "
                 f"bed_resolution_m={res:g} is {n:.3g} samples, above {BED_MAX_SAMPLES:.3g}; "
                 "shorten or narrow the bed, or coarsen bed_resolution_m")
-        check_real("bed_slope_deg", self.bed_slope_deg, lo=-30.0, hi=30.0)
+        check_real("bed_slope_deg", self.bed_slope_deg, lo=-45.0, hi=45.0)
         check_real("ripple_wavelength_m", self.ripple_wavelength_m, lo=0, lo_open=True, hi=1.0)
         check_real("ripple_amplitude_m", self.ripple_amplitude_m, lo=0, hi=0.05)
         check_choice("bed_feature", self.bed_feature, BED_FEATURES)

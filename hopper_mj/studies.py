@@ -44,9 +44,9 @@ def attitude_deg(quat: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 def study_point(*, seed: int = 0, duration_s: float = DURATION_S, **params: Any
                 ) -> dict[str, Any]:
     """One run: ``hopper_mj.simulate(**params, seed=seed, bed_seed=seed)`` and its gait,
-    attitude (pitch/roll RMS and extremes after the transient), heading drift (yaw and
-    the direction of travel), whether it tumbled (|pitch| or |roll| > 30 deg) or left the
-    bed, and the wall time."""
+    attitude (pitch relative to the bed's grade, and roll: RMS and extremes after the
+    transient), heading drift (yaw and the direction of travel), whether it tumbled
+    (|pitch| or |roll| > 30 deg) or left the bed, and the wall time."""
     import time
 
     import hopper_mj
@@ -61,6 +61,7 @@ def study_point(*, seed: int = 0, duration_s: float = DURATION_S, **params: Any
     met = tr.metrics()
     late = tr.tau > TRANSIENT_TAU
     roll, pitch, yaw = attitude_deg(tr.quat[late])
+    pitch = pitch + tr.params.bed_slope_deg  # relative to the grade (uphill: nose up, pitch < 0)
     pos = tr.pos_m[late]
     dxy = pos[-1, :2] - pos[0, :2]
     p = tr.params
@@ -236,7 +237,7 @@ def _platform_point(*, study: str, **kw: Any) -> dict[str, Any]:
 
 
 def slope_study(out_dir: str | Path, *, slopes_deg: Sequence[float] = (-10.0, -5.0, 0.0,
-                2.5, 5.0, 7.5, 10.0, 15.0, 20.0), substrate: str = "poppy",
+                5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 40.0), substrate: str = "poppy",
                 voltages: Sequence[float] = SLOPE_VOLTAGES_V, seeds: Sequence[int] = SEEDS,
                 duration_s: float = DURATION_S, max_workers: int | None = None
                 ) -> list[dict[str, Any]]:
@@ -318,7 +319,8 @@ def write_all(out_dir: str | Path = "docs/studies", *, quick: bool = False,
         "drive, default parameters otherwise; heightfield beds as docs/heightfield.md "
         "describes (6 x 6 contact spheres on the grains' upper envelope unless the row "
         "says `spheres`, 8 x 8 suction patches). `tumbled`: fraction of "
-        "seeds with |pitch| or |roll| > 30 deg. Raw points: `sweeps/*/table.csv`.",
+        "seeds with |pitch| or |roll| > 30 deg; pitch is measured from the bed's grade. Raw "
+        "points: `sweeps/*/table.csv`.",
         "",
         "## Grain size, plane vs heightfield",
         "",

@@ -145,7 +145,7 @@ def test_elevation_files_npy_and_png(tmp_path):
 @pytest.mark.parametrize(("kwargs", "match"), [
     ({"bed": "sand"}, "bed='sand'"),
     ({"bed_slope_deg": 5.0}, "bed_slope_deg=5.0 .*bed='heightfield'"),
-    ({"bed": "heightfield", "bed_slope_deg": 40.0}, r"bed_slope_deg=40.0 .*\[-30, 30\]"),
+    ({"bed": "heightfield", "bed_slope_deg": 50.0}, r"bed_slope_deg=50.0 .*\[-45, 45\]"),
     ({"bed": "heightfield", "bed_resolution_m": 1e-6}, "bed_resolution_m=1e-06"),
     ({"bed": "heightfield", "bed_width_m": 0.03}, "bed_width_m=0.03"),
     ({"bed": "heightfield", "bed_length_m": 0.05}, "bed_length_m=0.05"),
