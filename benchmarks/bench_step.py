@@ -8,7 +8,9 @@ callback runs 4 times per step):
     the Python reference callback, and the full recorded run
     (hopper_mj.simulate), each with its ratio to the bare step and real-time factor; as
     free runs (whose dynamics differ: no suction changes the contacts) and like for like,
-    one step from each of the same recorded states;
+    one step from each of the same recorded states, where one more row gives the suction's
+    force to the bare step as qfrc_applied (no callback at all: what the suction costs the
+    constraint solver, the floor of any callback);
   - batch throughput: N simulations through hopper_mj.batch on 1 and on 2 threads
     (native callback), and their ratio.
 Wall-clock medians (and minima) of interleaved repeats, all in this one process; timings are
@@ -63,20 +65,43 @@ def time_steps(model: mujoco.MjModel, n: int, callback: str) -> float:
         return time.perf_counter() - t0
 
 
-def time_from_states(model: mujoco.MjModel, states, callback: str) -> float:
-    """Seconds for one mj_step from each recorded state (the same states, so the same
-    contacts, with and without the callback: a like-for-like per-step cost)."""
+def suction_forces(model: mujoco.MjModel, states) -> list[np.ndarray]:
+    """The suction's generalized force (native law) at each state."""
+    d = mujoco.MjData(model)
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    out = []
+    for st in states:
+        mujoco.mj_setState(model, d, st, spec)
+        mujoco.mj_forward(model, d)
+        without = d.qfrc_passive.copy()
+        with aero.installed(model, native=True):
+            mujoco.mj_forward(model, d)
+        out.append(d.qfrc_passive - without)
+    return out
+
+
+def time_from_states(model: mujoco.MjModel, states, callback: str,
+                     forces: list[np.ndarray] | None = None) -> tuple[float, float]:
+    """(seconds, mean Newton iterations) for one mj_step from each recorded state (the same
+    states, so the same contacts, with and without the callback: a like-for-like per-step
+    cost). ``callback="applied"``: no callback, the suction's force at the step's start
+    (``forces``) given as qfrc_applied instead: the constraint solver's share of the
+    suction, which no callback can avoid."""
     d = mujoco.MjData(model)
     spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
 
-    def loop() -> float:
+    def loop() -> tuple[float, float]:
+        iters = 0
         t0 = time.perf_counter()
-        for st in states:
+        for k, st in enumerate(states):
             mujoco.mj_setState(model, d, st, spec)
+            if forces is not None:
+                d.qfrc_applied[:] = forces[k]
             mujoco.mj_step(model, d)
-        return time.perf_counter() - t0
+            iters += d.solver_niter[0]
+        return time.perf_counter() - t0, iters / len(states)
 
-    if callback == "none":
+    if callback in ("none", "applied"):
         return loop()
     if callback == "dry":
         with _dry():
@@ -133,10 +158,16 @@ def main() -> None:
     rows = {k: statistics.median(v) for k, v in samples.items()}
     lows = {k: min(v) for k, v in samples.items()}
     states = recorded_states(m, 4000)
-    same: dict[str, list[float]] = {k: [] for k in kinds}
+    forces = suction_forces(m, states)
+    like_kinds = dict(kinds)
+    like_kinds["bare + suction as qfrc_applied"] = "applied"
+    same: dict[str, list[float]] = {k: [] for k in like_kinds}
+    newton: dict[str, float] = {}
     for _ in range(args.repeats):
-        for name, cb in kinds.items():
-            same[name].append(time_from_states(m, states, cb))
+        for name, cb in like_kinds.items():
+            sec, newton[name] = time_from_states(m, states, cb,
+                                                 forces if cb == "applied" else None)
+            same[name].append(sec)
     like = {k: statistics.median(v) for k, v in same.items()}
     like_low = {k: min(v) for k, v in same.items()}
     bare = rows["bare mj_step (no callback)"]
@@ -153,11 +184,12 @@ def main() -> None:
 
     lb = like["bare mj_step (no callback)"]
     print(f"\nlike for like: one step from each of {len(states)} states of a suction run "
-          "(same contacts with and without the callback)")
+          "(same contacts with and without the callback; last column: mean Newton iterations "
+          "of the step's last stage)")
     for name, sec in like.items():
         low = like_low[name] / like_low["bare mj_step (no callback)"]
         print(f"{name:36s} {1e6 * sec / len(states):9.2f} us/step {sec / lb:7.3f} x bare "
-              f"(minima {low:.3f})")
+              f"(minima {low:.3f}) {newton[name]:5.2f}")
 
     one, two = [], []
     for _ in range(max(1, args.repeats // 2)):

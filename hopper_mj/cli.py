@@ -352,6 +352,15 @@ def cmd_compare(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_studies(args: argparse.Namespace) -> int:
+    from hopper_mj import studies
+
+    out = _out_dir(args.out)
+    path = studies.write_all(out, quick=args.quick, max_workers=args.workers)
+    print(f"wrote {path}")
+    return 0
+
+
 COMMANDS: dict[str, Callable[[argparse.Namespace], int]] = {}
 
 
@@ -468,6 +477,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quick", action="store_true", help="a small smoke version of the grid")
     p.add_argument("--workers", type=int, default=None, help="local processes (default: cores)")
     p.set_defaults(func=cmd_compare)
+
+    p = sub.add_parser("studies", help="the 3D studies on heightfield beds",
+                       description="Grain size (plane vs heightfield, both contact "
+                       "representations), platform size and motor placement, and slopes, "
+                       "3 seeds each (resumable sweeps), and OUT/README.md with the figures. "
+                       "docs/studies is made this way.")
+    p.add_argument("--out", default=str(DEFAULT_OUT / "studies"), help="output directory")
+    p.add_argument("--quick", action="store_true", help="one seed, short runs (a smoke test)")
+    p.add_argument("--workers", type=int, default=None, help="local processes (default: cores)")
+    p.set_defaults(func=cmd_studies)
     for register in _EXTRA_PARSERS:
         register(sub)
     return parser

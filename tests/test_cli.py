@@ -65,7 +65,7 @@ def test_unwritable_output_directory(tmp_path):
 
 def test_every_subcommand_has_help(capsys):
     for sub in ("run", "reduced", "render", "sweep", "figures", "paper-check", "demo",
-                "compare"):
+                "compare", "studies"):
         with pytest.raises(SystemExit) as exc:
             main([sub, "--help"])
         assert exc.value.code == 0
