@@ -192,16 +192,18 @@ def main() -> None:
               f"(minima {low:.3f}) {newton[name]:5.2f}")
 
     one, two = [], []
-    for _ in range(max(1, args.repeats // 2)):
+    for _ in range(args.repeats):  # back-to-back pairs, so each ratio sees one load
         one.append(time_batch(args.batch, args.batch_duration_s, 1))
         two.append(time_batch(args.batch, args.batch_duration_s, 2))
     t1, t2 = statistics.median(one), statistics.median(two)
+    pairs = sorted(a / b for a, b in zip(one, two, strict=True))
     sims = args.batch * args.batch_duration_s
     print(f"\nbatch: {args.batch} simulations x {args.batch_duration_s:g} s (recording "
-          "included, model building excluded)")
+          f"included, model building excluded), {args.repeats} pairs")
     print(f"  1 thread : {t1:7.3f} s  ({sims / t1:6.3f} simulated s per s)")
     print(f"  2 threads: {t2:7.3f} s  ({sims / t2:6.3f} simulated s per s)")
-    print(f"  throughput ratio 2 threads / 1 thread: {t1 / t2:.2f}")
+    print(f"  throughput ratio 2 threads / 1 thread: {t1 / t2:.2f} (medians); per pair "
+          f"{statistics.median(pairs):.2f} median, {pairs[0]:.2f}-{pairs[-1]:.2f} range")
 
 
 if __name__ == "__main__":
