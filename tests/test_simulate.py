@@ -139,8 +139,9 @@ def test_takeoffs_and_touchdowns_alternate():
     assert kinds[0] == "down"  # it starts in the air
 
 
-def test_divergence_is_reported_with_time_and_advice():
+def test_divergence_is_reported_with_time_and_advice(tmp_path, monkeypatch):
     """The engine stops a run whose state goes non-finite, naming when and what to change."""
+    monkeypatch.chdir(tmp_path)  # MuJoCo writes its warning to ./MUJOCO_LOG.TXT
     p = HopperParams()
     run_plan = plan(p, duration_s=0.02)
     m = run_plan.model
