@@ -473,9 +473,7 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Run the planar MuJoCo model and the reduced model on a "
                        "(Gamma, alpha_z, alpha_x) grid (resumable), plus the free-joint 3D "
                        "comparison, and write OUT/crosscheck.md with its figures.")
-    p.add_argument("--out", default=str(DEFAULT_OUT / "crosscheck"), help="output directory")
-    p.add_argument("--quick", action="store_true", help="a small smoke version of the grid")
-    p.add_argument("--workers", type=int, default=None, help="local processes (default: cores)")
+    _add_report_options(p, "crosscheck", "a small smoke version of the grid")
     p.set_defaults(func=cmd_compare)
 
     p = sub.add_parser("studies", help="the 3D studies on heightfield beds",
@@ -483,13 +481,18 @@ def build_parser() -> argparse.ArgumentParser:
                        "representations), platform size and motor placement, and slopes, "
                        "3 seeds each (resumable sweeps), and OUT/README.md with the figures. "
                        "docs/studies is made this way.")
-    p.add_argument("--out", default=str(DEFAULT_OUT / "studies"), help="output directory")
-    p.add_argument("--quick", action="store_true", help="one seed, short runs (a smoke test)")
-    p.add_argument("--workers", type=int, default=None, help="local processes (default: cores)")
+    _add_report_options(p, "studies", "one seed, short runs (a smoke test)")
     p.set_defaults(func=cmd_studies)
     for register in _EXTRA_PARSERS:
         register(sub)
     return parser
+
+
+def _add_report_options(p: argparse.ArgumentParser, out_name: str, quick_help: str) -> None:
+    """--out (default renders/OUT_NAME), --quick and --workers of the report commands."""
+    p.add_argument("--out", default=str(DEFAULT_OUT / out_name), help="output directory")
+    p.add_argument("--quick", action="store_true", help=quick_help)
+    p.add_argument("--workers", type=int, default=None, help="local processes (default: cores)")
 
 
 def _add_simulation_options(p: argparse.ArgumentParser) -> None:
