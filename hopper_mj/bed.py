@@ -515,9 +515,10 @@ def add_bed(spec: mujoco.MjSpec, *, kind: str, substrate: str, mu: float,
     friction, mean solref) return exactly these values.
 
     ``contact_elevation`` (heightfield only; same grid): the surface the mechanism collides
-    with instead (base_contact="envelope"), as a second, invisible hfield geom
-    "bed_envelope"; "bed" then does not collide and stays the bed that is seen and that
-    the suction's gaps are measured to.
+    with instead (base_contact="envelope"), as a second, hidden hfield geom
+    "bed_envelope"; "bed" then does not collide and stays the bed that is seen (the
+    suction's gaps are measured to the surface :meth:`BedSurface.from_model` picks: the
+    envelope where there is one).
     """
     sub = paper.substrate(substrate)
     material = spec.add_material(name="bed_" + sub.name, rgba=[*sub.color_rgb, 1.0])

@@ -918,7 +918,9 @@ def _geometry_table(geo: list[dict[str, Any]]) -> str:
 
 
 _FREE_FINDINGS = """
-Reading (numbers of this run; the free-joint runs are deterministic):
+Reading (written from the run this report was last regenerated with, and not regenerated
+itself: the tables above are; the free-joint runs are deterministic, so the same code gives
+the same numbers):
 
 - **3D vs planar.** Where the planar run is periodic, the free platform keeps the gait
   (same touchdown interval, median hops within ~0.1 A) and rocks by 1-7 mrad rms; its

@@ -152,6 +152,7 @@ def build_spec(params: HopperParams | None = None, *, scene: bool = True) -> muj
     spec.add_material(name="tape", rgba=[0.85, 0.85, 0.8, 1.0])
     spec.add_material(name="led_glow", rgba=[0.2, 0.4, 1.0, 1.0], emission=1.0)
 
+    contact_bed_geom = hbed.BED_GEOM  # the geom the mechanism collides with
     if scene:
         if p.bed == "plane":
             add_bed(spec, kind="plane", substrate=p.substrate, mu=p.mu, solref=solref)
@@ -162,6 +163,8 @@ def build_spec(params: HopperParams | None = None, *, scene: bool = True) -> muj
             add_bed(spec, kind="heightfield", substrate=p.substrate, mu=p.mu, solref=solref,
                     height_m=-start_support_m(p, grid, elev if touched is None else touched),
                     grid=grid, elevation=elev, contact_elevation=touched)
+            if touched is not None:
+                contact_bed_geom = hbed.CONTACT_BED_GEOM
         spec.worldbody.add_light(name="sun", pos=[0, -0.3, 0.5], dir=[0, 0.5, -1],
                                  type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL)
 
@@ -254,9 +257,7 @@ def build_spec(params: HopperParams | None = None, *, scene: bool = True) -> muj
     spec.add_numeric(name=aero.NUMERIC_NAME, size=aero.HEADER_SIZE + aero.PATCH_STRIDE * n_patch,
                      data=[0.0] * (aero.HEADER_SIZE + aero.PATCH_STRIDE * n_patch))
     _fill_aero_numeric(spec, p, scene=scene)
-    envelope = scene and p.bed == "heightfield" and p.resolved_base_contact == "envelope"
-    _add_sensors(spec, scene=scene,
-                 contact_bed_geom=hbed.CONTACT_BED_GEOM if envelope else hbed.BED_GEOM)
+    _add_sensors(spec, scene=scene, contact_bed_geom=contact_bed_geom)
     qpos, qvel, actv, ctrl = start_state(p, spec.compile())
     spec.add_key(name=KEYFRAME, qpos=qpos, qvel=qvel, act=actv, ctrl=ctrl)
     return spec
@@ -343,13 +344,6 @@ def bed_layers(p: HopperParams) -> BedLayers:
             _bed_cache.pop(next(iter(_bed_cache)))
         _bed_cache[key] = layers
     return layers
-
-
-def bed_elevation(p: HopperParams) -> tuple[hbed.Grid, np.ndarray]:
-    """(grid, elevation m) of ``p``'s heightfield bed (:func:`hopper_mj.bed.generate_elevation`,
-    through the cache of :func:`bed_layers`)."""
-    layers = bed_layers(p)
-    return layers.grid, layers.elevation
 
 
 def contact_cell_m(p: HopperParams) -> tuple[float, float]:

@@ -118,8 +118,9 @@ def applied_by_mujoco(model: mujoco.MjModel, data: mujoco.MjData, force: np.ndar
                       torque: np.ndarray) -> np.ndarray:
     """mj_applyFT of (force, torque) at the law's body origin: what
     :func:`generalized_force` must equal to rounding."""
-    nid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_NUMERIC, "hopper_aero")
-    body = int(model.numeric_data[model.numeric_adr[nid] + 1])
+    from hopper_mj.aero import law_of  # the law's parameters, read once per model
+
+    body = law_of(model).body_id
     qfrc = np.zeros(model.nv)
     mujoco.mj_applyFT(model, data, force, torque, data.xpos[body], body, qfrc)
     return qfrc

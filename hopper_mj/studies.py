@@ -60,11 +60,11 @@ def study_point(*, seed: int = 0, duration_s: float = DURATION_S, **params: Any
     wall = time.perf_counter() - t0
     met = tr.metrics()
     late = tr.tau > TRANSIENT_TAU
+    p = tr.params
     roll, pitch, yaw = attitude_deg(tr.quat[late])
-    pitch = pitch + tr.params.bed_slope_deg  # relative to the grade (uphill: nose up, pitch < 0)
+    pitch = pitch + p.bed_slope_deg  # relative to the grade (uphill: nose up, pitch < 0)
     pos = tr.pos_m[late]
     dxy = pos[-1, :2] - pos[0, :2]
-    p = tr.params
     out: dict[str, Any] = {k: float(met[k]) for k in (
         "speed_cm_s", "speed_a_omega", "median_hop_height_a", "max_hop_height_a",
         "contact_fraction") if k in met}
