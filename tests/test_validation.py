@@ -85,3 +85,52 @@ def test_validate_quick_file_matches_a_fresh_computation(tmp_path):
     for f in fresh:
         if not f.passed:
             assert f"- **{f.key}**" in doc.split("## What it does not reproduce")[1]
+
+
+def _scan_of(**per_scale: dict) -> dict:
+    """A fake suction scan: every bed and scale has _fake's numbers, updated per scale."""
+    from hopper_mj.experiments import low_voltage as L
+
+    res = {}
+    for s in L.SUCTION_SCALES:
+        for b in V.GRANULAR:
+            m = _fake(10.0, gamma=37.0, tilt_amplitude_deg=0.2, period1_periods=100,
+                      period1_max_apex_a=1.0)
+            m.update(per_scale.get(f"{b}_x{s:g}", {}))
+            res[f"{b}_x{s:g}"] = {"3d": m, "2d": dict(m)}
+    return res
+
+
+def test_low_voltage_verdicts_apply_the_scorecards_criteria():
+    from hopper_mj.experiments import low_voltage as L
+
+    reach = V.LONG_JUMP_FRACTION * 37.0 / 2  # A Gamma / 2 at Gamma 37, in A
+    res = _scan_of(cornmeal_x1={"period2_periods": 10},            # O4 just met
+                   millet_x1={"apex_max_a": reach * 0.99},          # O10 just missed
+                   poppy_x1={"tilt_amplitude_deg": 0.99},
+                   **{"cornmeal_x0.5": {"period2_periods": 9},      # O4 just missed
+                      "millet_x0.5": {"apex_max_a": reach},          # O10 just met
+                      "poppy_x0.5": {"period1_periods": 9},          # O2 (3 V) missed
+                      "poppy_x0.35": {"period1_max_apex_a": 2.01},   # O2: hops above 2 A
+                      "millet_x0.35": {"tilt_amplitude_deg": 1.0}})  # O5 (3 V) missed
+    v = L.verdicts(res, "3d")
+    assert v[1.0] == {"O2 (3 V)": True, "O4": True, "O10": False, "O5 (3 V)": True}
+    assert v[0.5] == {"O2 (3 V)": False, "O4": False, "O10": True, "O5 (3 V)": True}
+    assert v[0.35]["O2 (3 V)"] is False and v[0.35]["O5 (3 V)"] is False
+    assert "O5 (3 V)" not in L.verdicts(res, "2d")[1.0]  # no rotation in 2D
+    assert "all of them at once: none" in L.markdown({**res, **{
+        k: {**r, "params": V.HopperParams()} for k, r in res.items()}})
+
+
+def test_low_voltage_scan_at_scale_one_is_the_scorecards_3_v_runs():
+    """alpha_z set to the law's value gives the runs the scorecard makes with it derived."""
+    from hopper_mj.experiments import low_voltage as L
+
+    scan = L.suction_scan(duration_s=0.3, progress=False)
+    plain = V.measure_all({b: {"substrate": b, "voltage_v": L.VOLTAGE_V} for b in V.GRANULAR},
+                          duration_s=0.3, progress=False)
+    for b in V.GRANULAR:
+        assert scan[f"{b}_x1"]["3d"] == plain[b]["3d"]
+        assert scan[f"{b}_x1"]["2d"] == plain[b]["2d"]
+    weaker = [scan[f"cornmeal_x{s:g}"]["params"].resolved_alpha_z for s in L.SUCTION_SCALES]
+    assert weaker == sorted(weaker, reverse=True) and weaker[-1] > 0

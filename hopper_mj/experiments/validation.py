@@ -19,29 +19,27 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from hopper_core import estimates, paper
-from hopper_core.metrics import TRANSIENT_TAU, VISIBLE_HOP_A, gait_stretches
-from hopper_mj.engine.batch import simulate_many
-from hopper_mj.engine.trajectory import Trajectory
+from hopper_core.metrics import VISIBLE_HOP_A
+from hopper_mj.experiments import low_voltage
 from hopper_mj.experiments.crosscheck.mapping import reduced_params_for
-from hopper_mj.experiments.studies import attitude_deg
+from hopper_mj.experiments.observe import (
+    BED_HEIGHT_A,
+    DURATION_S,
+    GRANULAR,
+    LONG_JUMP_FRACTION,
+    STRETCH_PERIODS,
+    VISIBLE_TILT_DEG,
+    measure_all,
+)
 from hopper_mj.io import atomic_write_bytes, check_outputs, provenance, write_sidecar
 from hopper_mj.physics import compliance
 from hopper_mj.physics.params import HopperParams
-from reduced import integrate
 
-DURATION_S = 2.0  # the paper's exposures are 2 s (Sec. 2)
 QUICK_DURATION_S = 0.6
-GRANULAR = ("poppy", "cornmeal", "millet")
 VOLTAGES = (3.0, 5.5)
-STRETCH_PERIODS = 10  # a "stretch": >= 10 motor periods of one gait (>= 10 loops in a photo)
-BED_HEIGHT_A = 2.0  # "remains within 2 A from the surface" (Sec. 2.1)
 SPEED_TOLERANCE = 0.10  # O1: within 10 % of 30 cm/s
-VISIBLE_TILT_DEG = 1.0  # O5: a 1000 frame/s video of a 4 cm platform would show more
 SLOW_FRACTION = 0.5  # O6: "moves slowly": below half the poppy seeds' speed
-LONG_JUMP_FRACTION = 0.5  # O10: the longest jump reaches at least half of A Gamma / 2
 TIP_DEG = 5.0  # O9: a platform "tips" if its tilt amplitude exceeds this
 HEAVY_LIFT_FRACTION = 0.5  # O9: "hardly lifts off": median hop below half the default's
 SMALL_PLATFORM_M = 0.015
@@ -102,50 +100,6 @@ def _run_specs() -> dict[str, dict[str, Any]]:
     runs["motor_offset"] = {"substrate": "poppy", "voltage_v": 5.5,
                             "motor_offset_m": (MOTOR_OFFSET_M, 0.0)}
     return runs
-
-
-# --- measuring one run ---------------------------------------------------------------------
-def _measure_3d(t: Trajectory) -> dict[str, Any]:
-    m = t.metrics()
-    a, w = t.params.amplitude_m, t.omega_rad_s
-    g = gait_stretches(t.tau, np.maximum(t.gap_m, 0.0) / a, w * t.takeoff_s,
-                       w * t.touchdown_s)
-    late = t.tau > TRANSIENT_TAU
-    roll, pitch, _ = attitude_deg(t.quat[late])
-    return {"speed_cm_s": m["speed_cm_s"], "gamma": m["gamma"], **g,
-            # the amplitude of a sinusoid of the same RMS
-            "tilt_amplitude_deg": float(math.sqrt(2.0) * max(np.sqrt(np.mean(pitch**2)),
-                                                             np.sqrt(np.mean(roll**2)))),
-            "max_tilt_deg": float(max(np.abs(pitch).max(), np.abs(roll).max()))}
-
-
-def _measure_2d(p: HopperParams, duration_s: float) -> dict[str, Any]:
-    rp = reduced_params_for(p)
-    tr = integrate.simulate(rp, periods=duration_s * p.resolved_frequency_hz)
-    g = gait_stretches(tr.tau, tr.z, tr.takeoffs, tr.touchdowns)
-    speed = float(tr.mean_speed()) * p.amplitude_m * p.omega_rad_s * 100.0
-    return {"speed_cm_s": speed, "gamma": rp.gamma, **g}
-
-
-def measure_all(specs: dict[str, dict[str, Any]], *, duration_s: float,
-                overrides: dict[str, Any] | None = None, progress: bool = True
-                ) -> dict[str, dict[str, Any]]:
-    """{run: {"params", "3d": measurements, "2d": measurements or None}} of every spec."""
-    extra = dict(overrides or {})
-    configs = [{**spec, **extra, "seed": 0,
-                "duration_s": min(duration_s, spec.get("duration_s", duration_s))}
-               for spec in specs.values()]
-    t0 = time.perf_counter()
-    if progress:
-        print(f"validate: {len(configs)} 3D runs of {duration_s:g} s ...", flush=True)
-    trajs = simulate_many(configs)
-    if progress:
-        print(f"validate: 3D done in {time.perf_counter() - t0:.0f} s; 2D runs ...", flush=True)
-    out = {}
-    for name, t, c in zip(specs, trajs, configs, strict=True):
-        two_d = None if t.params.bed != "plane" else _measure_2d(t.params, c["duration_s"])
-        out[name] = {"params": t.params, "3d": _measure_3d(t), "2d": two_d}
-    return out
 
 
 # --- the observations -------------------------------------------------------------------------
@@ -388,7 +342,8 @@ def _cell(s: str) -> str:
 
 def markdown(rows: Sequence[Row], *, quick: bool, command: str,
              sensitivity: dict[float, list[Row]] | None = None,
-             fits: Sequence[tuple[str, str]] | None = None) -> str:
+             fits: Sequence[tuple[str, str]] | None = None,
+             scan: dict[str, dict[str, Any]] | None = None) -> str:
     """docs/validation.md: the rows, the pass count, what is missed (computed text only)."""
     p = HopperParams()
     passed = sum(r.passed for r in rows)
@@ -429,6 +384,8 @@ def markdown(rows: Sequence[Row], *, quick: bool, command: str,
     if fits:
         lines += ["", "## alpha_x, fitted once", "", "| fit | alpha_x |", "|---|---|"]
         lines += [f"| {what} | {value} |" for what, value in fits]
+    if scan:
+        lines += ["", low_voltage.markdown(scan).rstrip()]
     lines += ["", "## What it does not reproduce", ""]
     missed = [r for r in rows if not r.passed]
     if not missed:
@@ -444,27 +401,36 @@ def write_scorecard(out_dir: str | Path = "docs", *, quick: bool = False, force:
                     command: str = COMMAND, progress: bool = True) -> Path:
     """Run :func:`scorecard` and write OUT/validation.md and OUT/validation.md.json.
 
-    Unless ``quick``, also at the ends of compliance.SHEAR_WAVE_SPEED_RANGE_M_S.
+    Unless ``quick``, also at the ends of compliance.SHEAR_WAVE_SPEED_RANGE_M_S, with the
+    alpha_x fits and the 3 V suction scan (:mod:`hopper_mj.experiments.low_voltage`).
     """
     out = Path(out_dir)
     path = out / "validation.md"
     check_outputs([path], overwrite=force)
     t0 = time.perf_counter()
     rows = scorecard(quick=quick, progress=progress)
-    sens, fits = None, None
+    sens, fits, scan = None, None, None
     if not quick:
         fits = alpha_x_fits()
+        scan = low_voltage.suction_scan(progress=progress)
         sens = {v: scorecard(quick=quick, progress=progress,
                              overrides={"bed_shear_wave_speed_m_s": v})
                 for v in compliance.SHEAR_WAVE_SPEED_RANGE_M_S}
         sens[HopperParams().bed_shear_wave_speed_m_s] = rows
     out.mkdir(parents=True, exist_ok=True)
     atomic_write_bytes(path, markdown(rows, quick=quick, command=command, sensitivity=sens,
-                                      fits=fits).encode())
+                                      fits=fits, scan=scan).encode())
     write_sidecar(path, {"command": command, "quick": quick,
                          "wall_s": time.perf_counter() - t0, **provenance(),
                          "rows": [dataclasses.asdict(r) for r in rows],
                          "alpha_x_fits": fits,
+                         "low_voltage_scan": None if scan is None else {
+                             "scales": low_voltage.SUCTION_SCALES,
+                             "3d": low_voltage.verdicts(scan, "3d"),
+                             "2d": low_voltage.verdicts(scan, "2d"),
+                             "runs": {n: {"alpha_z": r["params"].resolved_alpha_z,
+                                          "3d": r["3d"], "2d": r["2d"]}
+                                      for n, r in scan.items()}},
                          "sensitivity": {str(v): [dataclasses.asdict(r) for r in rs]
                                          for v, rs in (sens or {}).items()}})
     return path

@@ -1,0 +1,79 @@
+"""Measuring a run as the paper's photographs and videos see it, and the criteria they set.
+
+:func:`measure_3d` and :func:`measure_2d` reduce a 3D trajectory and the 2D model at the
+mapped parameters to the same numbers (speed, gait stretches, hops; tilt in 3D);
+:func:`measure_all` runs a set of configurations both ways. The constants are what a 2 s
+exposure or a 1000 frame/s video resolves; :mod:`hopper_mj.experiments.validation` and
+:mod:`hopper_mj.experiments.low_voltage` judge the paper's observations by them.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Any
+
+import numpy as np
+
+from hopper_core.metrics import TRANSIENT_TAU, gait_stretches
+from hopper_mj.engine.batch import simulate_many
+from hopper_mj.engine.trajectory import Trajectory
+from hopper_mj.experiments.crosscheck.mapping import reduced_params_for
+from hopper_mj.experiments.studies import attitude_deg
+from hopper_mj.physics.params import HopperParams
+from reduced import integrate
+
+DURATION_S = 2.0  # the paper's exposures are 2 s (Sec. 2)
+GRANULAR = ("poppy", "cornmeal", "millet")
+STRETCH_PERIODS = 10  # a "stretch": >= 10 motor periods of one gait (>= 10 loops in a photo)
+BED_HEIGHT_A = 2.0  # "remains within 2 A from the surface" (Sec. 2.1)
+VISIBLE_TILT_DEG = 1.0  # a 1000 frame/s video of a 4 cm platform would show more
+LONG_JUMP_FRACTION = 0.5  # the longest jump reaches at least half of A Gamma / 2
+
+
+def measure_3d(t: Trajectory) -> dict[str, Any]:
+    """Speed, Gamma, the gait stretches and hops (gait_stretches) and the tilt amplitude
+    (sqrt 2 x RMS of pitch or roll, after the transient) and largest tilt, in degrees."""
+    m = t.metrics()
+    a, w = t.params.amplitude_m, t.omega_rad_s
+    g = gait_stretches(t.tau, np.maximum(t.gap_m, 0.0) / a, w * t.takeoff_s,
+                       w * t.touchdown_s)
+    late = t.tau > TRANSIENT_TAU
+    roll, pitch, _ = attitude_deg(t.quat[late])
+    return {"speed_cm_s": m["speed_cm_s"], "gamma": m["gamma"], **g,
+            # the amplitude of a sinusoid of the same RMS
+            "tilt_amplitude_deg": float(math.sqrt(2.0) * max(np.sqrt(np.mean(pitch**2)),
+                                                             np.sqrt(np.mean(roll**2)))),
+            "max_tilt_deg": float(max(np.abs(pitch).max(), np.abs(roll).max()))}
+
+
+def measure_2d(p: HopperParams, duration_s: float) -> dict[str, Any]:
+    """measure_3d's speed, Gamma and gait of the 2D model (paper scheme) at the mapped
+    parameters, for ``duration_s``."""
+    rp = reduced_params_for(p)
+    tr = integrate.simulate(rp, periods=duration_s * p.resolved_frequency_hz)
+    g = gait_stretches(tr.tau, tr.z, tr.takeoffs, tr.touchdowns)
+    speed = float(tr.mean_speed()) * p.amplitude_m * p.omega_rad_s * 100.0
+    return {"speed_cm_s": speed, "gamma": rp.gamma, **g}
+
+
+def measure_all(specs: dict[str, dict[str, Any]], *, duration_s: float,
+                overrides: dict[str, Any] | None = None, progress: bool = True,
+                label: str = "validate"
+                ) -> dict[str, dict[str, Any]]:
+    """{run: {"params", "3d": measurements, "2d": measurements or None}} of every spec."""
+    extra = dict(overrides or {})
+    configs = [{**spec, **extra, "seed": 0,
+                "duration_s": min(duration_s, spec.get("duration_s", duration_s))}
+               for spec in specs.values()]
+    t0 = time.perf_counter()
+    if progress:
+        print(f"{label}: {len(configs)} 3D runs of {duration_s:g} s ...", flush=True)
+    trajs = simulate_many(configs)
+    if progress:
+        print(f"{label}: 3D done in {time.perf_counter() - t0:.0f} s; 2D runs ...", flush=True)
+    out = {}
+    for name, t, c in zip(specs, trajs, configs, strict=True):
+        two_d = None if t.params.bed != "plane" else measure_2d(t.params, c["duration_s"])
+        out[name] = {"params": t.params, "3d": measure_3d(t), "2d": two_d}
+    return out
