@@ -11,12 +11,16 @@ callback runs 4 times per step), all in this one process and as ratios:
   - like for like: one step from each of the same recorded states through mujoco.rollout
     (no Python between the steps), bare, with the suction's force at the state given as
     qfrc_applied (no callback: what the suction costs the constraint solver, the floor of
-    any callback), with the native callback and dry. The issue-17 target is the native row
-    over the qfrc_applied row (<= 1.03): printed as the median over interleaved repeats,
-    their range, and the ratio of the sums of per-chunk minima;
+    any callback), with the native callback and dry, and with a C callback that does no work
+    (libmujoco's mj_checkPos, which has the callback's signature and only scans qpos: what
+    MuJoCo's calling a C callback costs). The issue-17 target is the native row over the
+    qfrc_applied row (<= 1.03): printed as the median over interleaved repeats, their
+    range, and the ratio of the sums of per-chunk minima;
   - the default recorded run (hopper_mj.simulate's engine, --run-duration-s simulated, one
     core): its set-up (engine.runner.plan: model, bed, start state), its stepping and
-    recording (advance) and its finish, and the real-time factor with and without set-up;
+    recording (advance) and its finish, the same run's steps by one plain mj_step call
+    from the same start (nothing recorded: what recording costs), and the real-time factor
+    with and without set-up;
   - batch throughput: N simulations through hopper_mj.engine.batch on 1 and on 2 threads.
 Wall-clock medians (and minima) of interleaved repeats; timings are noisy on a shared
 machine and nothing here passes or fails.
@@ -47,20 +51,28 @@ from hopper_mj.physics.params import HopperParams
 @contextlib.contextmanager
 def _passive(kind: str, model: mujoco.MjModel) -> Iterator[None]:
     """The passive callback of row ``kind``: "none"/"applied" (no callback), "native",
-    "dry" (the benchmark-only native callback that evaluates the law and adds nothing) or
-    "python"; MuJoCo's profiling timers off throughout."""
+    "dry" (the benchmark-only native callback that evaluates the law and adds nothing),
+    "noop" (a C callback with no work: mj_checkPos) or "python"; MuJoCo's profiling timers
+    off throughout."""
     if kind in ("native", "python"):
         with callback.installed(model, native=kind == "native"):
             assert callback.active_kind() == kind
             yield
         return
     previous = mujoco.get_mjcb_passive()
-    mujoco.set_mjcb_passive(native.dry_passive_pointer() if kind == "dry" else None)
+    pointer = {"dry": native.dry_passive_pointer(), "noop": _noop_pointer()}.get(kind)
+    mujoco.set_mjcb_passive(pointer)
     try:
         with callback.timers_off():
             yield
     finally:
         mujoco.set_mjcb_passive(previous)
+
+
+def _noop_pointer():
+    """libmujoco's mj_checkPos(m, d), the passive callback's signature, as a C callback: it
+    scans qpos for values beyond mjMAXVAL and changes nothing in a sane state."""
+    return native._libmujoco_handle().mj_checkPos  # the libmujoco the bindings loaded
 
 
 def time_steps(model: mujoco.MjModel, n: int, kind: str, *, clock: bool = False) -> float:
@@ -168,15 +180,25 @@ def like_for_like(model: mujoco.MjModel, states: np.ndarray, ctrl: np.ndarray,
 
 def recorded_run(duration_s: float) -> dict[str, float]:
     """Seconds of the default recorded run's set-up (plan), stepping and recording
-    (advance, one core) and finish."""
+    (advance, one core) and finish, and of its steps by one plain mj_step call from the
+    same start state and control with the native callback ("plain": nothing recorded)."""
     t0 = time.perf_counter()
     p = plan(HopperParams(), duration_s=duration_s, seed=0)
+    start, ctrl = p.state.copy(), p.ctrl.copy()
     t1 = time.perf_counter()
     advance([p], nthread=0, native=True)
     t2 = time.perf_counter()
     finish(p)
     t3 = time.perf_counter()
-    return {"set-up": t1 - t0, "stepping": t2 - t1, "finish": t3 - t2, "steps": p.n_steps}
+    d = mujoco.MjData(p.model)
+    mujoco.mj_setState(p.model, d, start, STATE_SPEC)
+    d.ctrl[:] = ctrl
+    with callback.installed(p.model, native=True):
+        t4 = time.perf_counter()
+        mujoco.mj_step(p.model, d, nstep=p.n_steps)
+        t5 = time.perf_counter()
+    return {"set-up": t1 - t0, "stepping": t2 - t1, "finish": t3 - t2, "plain": t5 - t4,
+            "steps": p.n_steps}
 
 
 def time_batch(n_sims: int, duration_s: float, nthread: int) -> float:
@@ -232,7 +254,8 @@ def main() -> None:
     states, ctrl = recorded_states(m, args.states)
     forces = suction_forces(m, states, ctrl)
     kinds = {"bare mj_step (no callback)": "none", "bare + suction as qfrc_applied": "applied",
-             "mj_step + native C callback": "native", "mj_step + native, dry (no force)": "dry"}
+             "mj_step + native C callback": "native", "mj_step + native, dry (no force)": "dry",
+             "mj_step + C callback with no work": "noop"}
     per_repeat, fastest = like_for_like(m, states, ctrl, forces, list(kinds.values()),
                                         args.like_repeats)
     print(f"\nlike for like: one step from each of {len(states)} states of a suction run "
@@ -255,6 +278,7 @@ def main() -> None:
     # --- the recorded run ---------------------------------------------------------------
     runs = [recorded_run(args.run_duration_s) for _ in range(3)]
     part = {k: statistics.median(r[k] for r in runs) for k in ("set-up", "stepping", "finish")}
+    plain = statistics.median(r["plain"] for r in runs)
     steps = runs[0]["steps"]
     total = sum(part.values())
     print(f"\nthe default recorded run (engine.runner plan / advance / finish = "
@@ -263,9 +287,11 @@ def main() -> None:
     print(f"  set-up (model, bed, start) {part['set-up']:7.3f} s")
     print(f"  stepping and recording     {part['stepping']:7.3f} s  "
           f"({1e6 * part['stepping'] / steps:.2f} us/step, "
-          f"{part['stepping'] / steps / med['mj_step + native C callback']:.3f} x the free "
-          "native step)")
+          f"{part['stepping'] / plain:.3f} x the same steps unrecorded)")
     print(f"  finish (the Trajectory)    {part['finish']:7.3f} s")
+    print(f"  the same steps by one mj_step call, nothing recorded: {plain:.3f} s "
+          f"({1e6 * plain / steps:.2f} us/step; the free runs' native row: "
+          f"{1e6 * med['mj_step + native C callback']:.2f}, from the keyframe)")
     print(f"  real-time factor: {args.run_duration_s / total:.2f} with set-up, "
           f"{args.run_duration_s / part['stepping']:.2f} stepping only")
 

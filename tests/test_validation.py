@@ -89,7 +89,7 @@ def test_validate_quick_file_matches_a_fresh_computation(tmp_path):
 
 def _scan_of(**per_scale: dict) -> dict:
     """A fake suction scan: every bed and scale has _fake's numbers, updated per scale."""
-    from hopper_mj.experiments import low_voltage as L
+    from hopper_mj.experiments import gait_scans as L
 
     res = {}
     for s in L.SUCTION_SCALES:
@@ -101,8 +101,8 @@ def _scan_of(**per_scale: dict) -> dict:
     return res
 
 
-def test_low_voltage_verdicts_apply_the_scorecards_criteria():
-    from hopper_mj.experiments import low_voltage as L
+def test_suction_scan_verdicts_apply_the_scorecards_criteria():
+    from hopper_mj.experiments import gait_scans as L
 
     reach = V.LONG_JUMP_FRACTION * 37.0 / 2  # A Gamma / 2 at Gamma 37, in A
     res = _scan_of(cornmeal_x1={"period2_periods": 10},            # O4 just met
@@ -118,13 +118,13 @@ def test_low_voltage_verdicts_apply_the_scorecards_criteria():
     assert v[0.5] == {"O2 (3 V)": False, "O4": False, "O10": True, "O5 (3 V)": True}
     assert v[0.35]["O2 (3 V)"] is False and v[0.35]["O5 (3 V)"] is False
     assert "O5 (3 V)" not in L.verdicts(res, "2d")[1.0]  # no rotation in 2D
-    assert "all of them at once: none" in L.markdown({**res, **{
+    assert "all of them at once: none" in L.suction_markdown({**res, **{
         k: {**r, "params": V.HopperParams()} for k, r in res.items()}})
 
 
-def test_low_voltage_scan_at_scale_one_is_the_scorecards_3_v_runs():
+def test_suction_scan_at_scale_one_is_the_scorecards_3_v_runs():
     """alpha_z set to the law's value gives the runs the scorecard makes with it derived."""
-    from hopper_mj.experiments import low_voltage as L
+    from hopper_mj.experiments import gait_scans as L
 
     scan = L.suction_scan(duration_s=0.3, progress=False)
     plain = V.measure_all({b: {"substrate": b, "voltage_v": L.VOLTAGE_V} for b in V.GRANULAR},
@@ -134,3 +134,15 @@ def test_low_voltage_scan_at_scale_one_is_the_scorecards_3_v_runs():
         assert scan[f"{b}_x1"]["2d"] == plain[b]["2d"]
     weaker = [scan[f"cornmeal_x{s:g}"]["params"].resolved_alpha_z for s in L.SUCTION_SCALES]
     assert weaker == sorted(weaker, reverse=True) and weaker[-1] > 0
+
+
+def test_bed_scan_relaxation_time_is_lysmers_and_scales_as_one_over_v_s():
+    """c / k = 0.85 r / V_s (Lysmer's analog), in motor periods."""
+    from hopper_mj.experiments import gait_scans as L
+
+    p = V.HopperParams(bed_shear_wave_speed_m_s=5.0)
+    r = math.sqrt(p.platform_length_m * p.platform_width_m / math.pi)
+    want = 3.4 / 4.0 * r / 5.0 * p.resolved_frequency_hz
+    assert L.relaxation_periods(p) == pytest.approx(want, rel=1e-12)
+    q = V.HopperParams(bed_shear_wave_speed_m_s=10.0)
+    assert L.relaxation_periods(q) == pytest.approx(0.5 * want, rel=1e-12)

@@ -4,7 +4,7 @@
 mapped parameters to the same numbers (speed, gait stretches, hops; tilt in 3D);
 :func:`measure_all` runs a set of configurations both ways. The constants are what a 2 s
 exposure or a 1000 frame/s video resolves; :mod:`hopper_mj.experiments.validation` and
-:mod:`hopper_mj.experiments.low_voltage` judge the paper's observations by them.
+:mod:`hopper_mj.experiments.gait_scans` judge the paper's observations by them.
 """
 
 from __future__ import annotations

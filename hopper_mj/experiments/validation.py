@@ -21,7 +21,7 @@ from typing import Any
 
 from hopper_core import estimates, paper
 from hopper_core.metrics import VISIBLE_HOP_A
-from hopper_mj.experiments import low_voltage
+from hopper_mj.experiments import gait_scans
 from hopper_mj.experiments.crosscheck.mapping import reduced_params_for
 from hopper_mj.experiments.observe import (
     BED_HEIGHT_A,
@@ -343,7 +343,7 @@ def _cell(s: str) -> str:
 def markdown(rows: Sequence[Row], *, quick: bool, command: str,
              sensitivity: dict[float, list[Row]] | None = None,
              fits: Sequence[tuple[str, str]] | None = None,
-             scan: dict[str, dict[str, Any]] | None = None) -> str:
+             scans: dict[str, dict[str, dict[str, Any]]] | None = None) -> str:
     """docs/validation.md: the rows, the pass count, what is missed (computed text only)."""
     p = HopperParams()
     passed = sum(r.passed for r in rows)
@@ -384,8 +384,9 @@ def markdown(rows: Sequence[Row], *, quick: bool, command: str,
     if fits:
         lines += ["", "## alpha_x, fitted once", "", "| fit | alpha_x |", "|---|---|"]
         lines += [f"| {what} | {value} |" for what, value in fits]
-    if scan:
-        lines += ["", low_voltage.markdown(scan).rstrip()]
+    if scans:
+        lines += ["", gait_scans.bed_markdown(scans["bed"]).rstrip(), "",
+                  gait_scans.suction_markdown(scans["suction"]).rstrip()]
     lines += ["", "## What it does not reproduce", ""]
     missed = [r for r in rows if not r.passed]
     if not missed:
@@ -402,35 +403,39 @@ def write_scorecard(out_dir: str | Path = "docs", *, quick: bool = False, force:
     """Run :func:`scorecard` and write OUT/validation.md and OUT/validation.md.json.
 
     Unless ``quick``, also at the ends of compliance.SHEAR_WAVE_SPEED_RANGE_M_S, with the
-    alpha_x fits and the 3 V suction scan (:mod:`hopper_mj.experiments.low_voltage`).
+    alpha_x fits and the gait scans (:mod:`hopper_mj.experiments.gait_scans`).
     """
     out = Path(out_dir)
     path = out / "validation.md"
     check_outputs([path], overwrite=force)
     t0 = time.perf_counter()
     rows = scorecard(quick=quick, progress=progress)
-    sens, fits, scan = None, None, None
+    sens, fits, scans = None, None, None
     if not quick:
         fits = alpha_x_fits()
-        scan = low_voltage.suction_scan(progress=progress)
+        scans = {"bed": gait_scans.bed_stiffness_scan(progress=progress),
+                 "suction": gait_scans.suction_scan(progress=progress)}
         sens = {v: scorecard(quick=quick, progress=progress,
                              overrides={"bed_shear_wave_speed_m_s": v})
                 for v in compliance.SHEAR_WAVE_SPEED_RANGE_M_S}
         sens[HopperParams().bed_shear_wave_speed_m_s] = rows
     out.mkdir(parents=True, exist_ok=True)
     atomic_write_bytes(path, markdown(rows, quick=quick, command=command, sensitivity=sens,
-                                      fits=fits, scan=scan).encode())
+                                      fits=fits, scans=scans).encode())
     write_sidecar(path, {"command": command, "quick": quick,
                          "wall_s": time.perf_counter() - t0, **provenance(),
                          "rows": [dataclasses.asdict(r) for r in rows],
                          "alpha_x_fits": fits,
-                         "low_voltage_scan": None if scan is None else {
-                             "scales": low_voltage.SUCTION_SCALES,
-                             "3d": low_voltage.verdicts(scan, "3d"),
-                             "2d": low_voltage.verdicts(scan, "2d"),
+                         "gait_scans": None if scans is None else {
+                             "suction_scales": gait_scans.SUCTION_SCALES,
+                             "suction_verdicts_3d": gait_scans.verdicts(scans["suction"], "3d"),
+                             "suction_verdicts_2d": gait_scans.verdicts(scans["suction"], "2d"),
+                             "shear_wave_speeds_m_s": gait_scans.SHEAR_WAVE_SPEEDS_M_S,
                              "runs": {n: {"alpha_z": r["params"].resolved_alpha_z,
+                                          "bed_shear_wave_speed_m_s":
+                                              r["params"].bed_shear_wave_speed_m_s,
                                           "3d": r["3d"], "2d": r["2d"]}
-                                      for n, r in scan.items()}},
+                                      for sc in scans.values() for n, r in sc.items()}},
                          "sensitivity": {str(v): [dataclasses.asdict(r) for r in rs]
                                          for v, rs in (sens or {}).items()}})
     return path

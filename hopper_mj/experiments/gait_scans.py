@@ -1,13 +1,19 @@
-"""What the 3 V observations need of the suction: the three granular beds at 3 V with alpha_z
-scaled down.
+"""What the gait rows need: O2 at 5.5 V across the bed's stiffness, and the 3 V rows
+against the suction's strength.
+
+At 5.5 V on poppy seeds and millet the free platform keeps one touchdown a period only on a
+soft bed. :func:`bed_stiffness_scan` reruns both across the bed's shear-wave speed V_s and
+:func:`bed_markdown` sets the result beside the bed's relaxation time c / k of Lysmer's
+analog (hopper_mj.physics.compliance) in motor periods, the scale at which a bed smooths the
+landings.
 
 At 3 V the law's alpha_z (Eq. alphaz_meas, ~ 1 / f) is 1.6 times its 5.5 V value, and both
 models gallop once a period there, flat and low: no period doubling on cornmeal (O4) and no
 long jumps (O10). :func:`suction_scan` reruns poppy seeds, cornmeal and millet at 3 V with
 alpha_z times each of :data:`SUCTION_SCALES` (h follows, as the film's share of a weaker
-law), 3D and 2D; :func:`markdown` tabulates the runs and says at which scales each 3 V
+law), 3D and 2D; :func:`suction_markdown` tabulates the runs and says at which scales each 3 V
 criterion holds, with the criteria of docs/validation.md. It measures what the law would
-have to give; it is not a fit (the default model keeps scale 1).
+have to give; neither scan is a fit (the default model keeps its V_s and scale 1).
 """
 
 from __future__ import annotations
@@ -24,11 +30,66 @@ from hopper_mj.experiments.observe import (
     VISIBLE_TILT_DEG,
     measure_all,
 )
+from hopper_mj.physics import compliance
 from hopper_mj.physics.params import HopperParams
 
+FAST_V = 5.5
+FAST_BEDS = ("poppy", "millet")  # the two beds whose 5.5 V gallop O2 misses at the default
+SHEAR_WAVE_SPEEDS_M_S = (3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 10.0, compliance.SHEAR_WAVE_SPEED_M_S)
+"""V_s from below the plausible range's soft end to the default."""
 VOLTAGE_V = 3.0
 SUCTION_SCALES = (1.0, 0.5, 0.35, 0.25, 0.18, 0.125, 0.09)
 """alpha_z / the law's alpha_z, from the law down to the tenth at which the flat gait is gone."""
+
+
+def bed_stiffness_scan(*, duration_s: float = DURATION_S, progress: bool = True
+                       ) -> dict[str, dict[str, Any]]:
+    """measure_all's results at 5.5 V on FAST_BEDS for every V_s (names ``bed_vs<V_s>``)."""
+    specs = {f"{b}_vs{v:g}": {"substrate": b, "voltage_v": FAST_V,
+                              "bed_shear_wave_speed_m_s": v}
+             for b in FAST_BEDS for v in SHEAR_WAVE_SPEEDS_M_S}
+    return measure_all(specs, duration_s=duration_s, progress=progress, label="bed scan")
+
+
+def relaxation_periods(p: HopperParams) -> float:
+    """The bed's relaxation time c / k (Lysmer's analog under this base) in motor periods."""
+    bed = p.bed_contact
+    return bed.damping_n_s_m / bed.stiffness_n_m * p.resolved_frequency_hz
+
+
+def o2_holds(m: dict[str, Any]) -> bool:
+    """O2's criterion on one run: a one-period run >= 10 periods whose hops stay <= 2 A."""
+    return m["period1_periods"] >= STRETCH_PERIODS and m["period1_max_apex_a"] <= BED_HEIGHT_A
+
+
+def bed_markdown(res: dict[str, dict[str, Any]]) -> str:
+    """The V_s scan's section of docs/validation.md (computed text only)."""
+    lines = ["## O2 at 5.5 V against the bed's stiffness", "",
+             f"Poppy seeds and millet at {FAST_V:g} V, free joint, seed 0, across the bed's "
+             "shear-wave speed V_s (hopper_mj.experiments.gait_scans). Per V_s: the contact "
+             "time constant, the bed's relaxation time c / k in motor periods, then per bed "
+             "the longest one-period run (periods), its highest hop (A), hops per period, "
+             "tilt amplitude (deg) and whether O2's criterion holds.", "",
+             "| V_s (m/s) | timeconst (s) | c / k (periods) | "
+             + " | ".join(f"{b}: run, hop, per period, tilt, O2" for b in FAST_BEDS) + " |",
+             "|---" * (3 + len(FAST_BEDS)) + "|"]
+    stiffest = {}
+    for v in SHEAR_WAVE_SPEEDS_M_S:
+        p = res[f"{FAST_BEDS[0]}_vs{v:g}"]["params"]
+        cells = []
+        for b in FAST_BEDS:
+            m = res[f"{b}_vs{v:g}"]["3d"]
+            ok = o2_holds(m)
+            if ok:
+                stiffest[b] = v
+            cells.append(f"{m['period1_periods']}, {m['period1_max_apex_a']:.2f}, "
+                         f"{m['hops_per_period']:.2f}, {m['tilt_amplitude_deg']:.2f}, "
+                         f"{'yes' if ok else 'no'}")
+        lines.append(f"| {v:g} | {p.resolved_solref_timeconst_s:.3g} | "
+                     f"{relaxation_periods(p):.2f} | " + " | ".join(cells) + " |")
+    lines += ["", "- The stiffest V_s at which O2's criterion holds: " + "; ".join(
+        f"{b} {stiffest[b]:g} m/s" if b in stiffest else f"{b} none" for b in FAST_BEDS) + "."]
+    return "\n".join(lines + [""])
 
 
 def _name(bed: str, scale: float) -> str:
@@ -56,8 +117,7 @@ def verdicts(res: dict[str, dict[str, Any]], model: str) -> dict[float, dict[str
     for s in SUCTION_SCALES:
         runs = [res[_name(b, s)][model] for b in GRANULAR]
         reach = estimates.max_hop_height_a(res[_name("poppy", s)]["3d"]["gamma"])
-        v = {"O2 (3 V)": all(m["period1_periods"] >= STRETCH_PERIODS
-                             and m["period1_max_apex_a"] <= BED_HEIGHT_A for m in runs),
+        v = {"O2 (3 V)": all(o2_holds(m) for m in runs),
              "O4": res[_name("cornmeal", s)][model]["period2_periods"] >= STRETCH_PERIODS,
              "O10": max(m["apex_max_a"] for m in runs) >= LONG_JUMP_FRACTION * reach}
         if model == "3d":
@@ -71,13 +131,13 @@ def _scales(ok: dict[float, bool]) -> str:
     return ", ".join(hits) if hits else "none"
 
 
-def markdown(res: dict[str, dict[str, Any]]) -> str:
-    """The scan's section of docs/validation.md (computed text only)."""
+def suction_markdown(res: dict[str, dict[str, Any]]) -> str:
+    """The suction scan's section of docs/validation.md (computed text only)."""
     reach = estimates.max_hop_height_a(res[_name("poppy", 1.0)]["3d"]["gamma"])
     lines = ["## The 3 V rows against the suction's strength", "",
              f"Poppy seeds, cornmeal and millet at {VOLTAGE_V:g} V with alpha_z scaled from the "
              "law's value down (h follows), free joint, seed 0 "
-             "(hopper_mj.experiments.low_voltage). Per bed: alpha_z, then 3D / 2D: speed "
+             "(hopper_mj.experiments.gait_scans). Per bed: alpha_z, then 3D / 2D: speed "
              "(cm/s), longest one-period run and two-period run (periods), highest hop (A); "
              "3D tilt amplitude (deg). O10 asks a hop of "
              f"{LONG_JUMP_FRACTION * reach:.1f} A.", "",
@@ -106,4 +166,6 @@ def markdown(res: dict[str, dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
-__all__ = ["SUCTION_SCALES", "VOLTAGE_V", "markdown", "suction_scan", "verdicts"]
+__all__ = ["SHEAR_WAVE_SPEEDS_M_S", "SUCTION_SCALES", "VOLTAGE_V", "bed_markdown",
+           "bed_stiffness_scan", "o2_holds", "relaxation_periods", "suction_markdown",
+           "suction_scan", "verdicts"]
