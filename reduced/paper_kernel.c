@@ -19,6 +19,7 @@
  * reduced.sweep._MetricsRecorder does step for step: the speed sum, the contact transitions and
  * the strobe samples.
  */
+#ifndef PAPER_KERNEL_SIMD_BODY /* all but the SIMD body, which ends the file */
 #include <math.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -214,276 +215,40 @@ static void run_block_scalar(const Args *A, Block *B)
     }
 }
 
-/* --- the AVX2 path: the same operations on 4 lanes per instruction ---------------------- */
+/* --- the SIMD paths: the scalar path's operations on W lanes per instruction -----------
+ * One body, at the end of this file, read twice by including this file: run_block_avx2
+ * (W = 4, AVX2) and run_block_avx512 (W = 8, AVX-512F), in GCC's vector extensions. Lanes
+ * are chosen by masks (SEL: the comparison's all-ones lanes take a, the others b, bit for
+ * bit as blendv), the sign flipped by xor, so every lane rounds as the scalar path does; exp
+ * is glibc's libmvec, whose 4- and 8-lane versions give the same bits (checked on 3.2e7
+ * arguments in [-800, 0]; tests/test_reduced_kernel.py compares the paths' trajectories and
+ * records bit for bit). */
 #if defined(__x86_64__) && defined(__GNUC__)
 #include <immintrin.h>
 #define HAVE_AVX2_PATH 1
-#define V 4 /* doubles per vector */
-#define NV (LANES / V)
-
 __m256d _ZGVdN4v_exp(__m256d); /* glibc libmvec, AVX2 */
-
-__attribute__((target("avx2"))) static void run_block_avx2(const Args *A, Block *B)
-{
-    const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
-    const __m256d dt = _mm256_set1_pd(A->dtau), sign = _mm256_set1_pd(-0.0);
-    __m256d X[NV], Z[NV], VX[NV], VZ[NV], G[NV], AZ[NV], AX[NV], MU[NV], SC[NV], ZM[NV], SP[NV];
-    __m256d CT[NV], PV[NV]; /* contact masks now and at the previous step */
-    for (int j = 0; j < NV; j++) {
-        X[j] = _mm256_loadu_pd(B->x + V * j); Z[j] = _mm256_loadu_pd(B->z + V * j);
-        VX[j] = _mm256_loadu_pd(B->vx + V * j); VZ[j] = _mm256_loadu_pd(B->vz + V * j);
-        G[j] = _mm256_loadu_pd(B->G + V * j); AZ[j] = _mm256_loadu_pd(B->AZ + V * j);
-        AX[j] = _mm256_loadu_pd(B->AX + V * j); MU[j] = _mm256_loadu_pd(B->MU + V * j);
-        SC[j] = _mm256_loadu_pd(B->SC + V * j);
-        ZM[j] = zero; SP[j] = zero;
-        CT[j] = _mm256_castsi256_pd(_mm256_set_epi64x(
-            -(int64_t)B->cont[V * j + 3], -(int64_t)B->cont[V * j + 2],
-            -(int64_t)B->cont[V * j + 1], -(int64_t)B->cont[V * j]));
-        PV[j] = CT[j];
-    }
-    int shared = 1; /* all lanes read the same drive row: broadcast instead of gathering */
-    for (int l = 1; l < LANES; l++) shared &= B->cp[l] == B->cp[0];
-    const uint64_t valid = (B->nl >= 64) ? ~0ull : ((1ull << B->nl) - 1ull); /* lanes that record */
-    int64_t nxt = A->w ? next_strobe(A, B) : A->n_steps + 1;
-
-    for (int64_t n = 0; n <= A->n_steps; n++) {
-        if (n > 0) {
-            const int64_t k = n - 1;
-            for (int j = 0; j < NV; j++) {
-                __m256d cs, sn;
-                if (shared) {
-                    cs = _mm256_set1_pd(B->cp[0][k]);
-                    sn = _mm256_set1_pd(B->sp[0][k]);
-                } else {
-                    const int l = V * j;
-                    cs = _mm256_set_pd(B->cp[l + 3][k], B->cp[l + 2][k], B->cp[l + 1][k],
-                                       B->cp[l][k]);
-                    sn = _mm256_set_pd(B->sp[l + 3][k], B->sp[l + 2][k], B->sp[l + 1][k],
-                                       B->sp[l][k]);
-                }
-                const __m256d t = _mm256_mul_pd(Z[j], SC[j]);
-                __m256d c;
-                if (A->cubic) {
-                    __m256d u = _mm256_mul_pd(_mm256_mul_pd(t, t), t);
-                    u = _mm256_add_pd(u, one);
-                    c = _mm256_div_pd(one, u);
-                } else {
-                    const __m256d t0 = _mm256_cmp_pd(t, zero, _CMP_EQ_OQ);
-                    c = (_mm256_movemask_pd(t0) == 0xF) ? one
-                        : _mm256_blendv_pd(_ZGVdN4v_exp(t), one, t0);
-                }
-                __m256d a = _mm256_mul_pd(VZ[j], c);
-                a = _mm256_mul_pd(a, AZ[j]);
-                a = _mm256_sub_pd(G[j], a);
-                a = _mm256_add_pd(a, cs);
-                __m256d b = _mm256_mul_pd(VX[j], c);
-                b = _mm256_mul_pd(b, AX[j]);
-                b = _mm256_sub_pd(sn, b);
-                if (A->update_new) {
-                    VZ[j] = _mm256_add_pd(VZ[j], _mm256_mul_pd(a, dt));
-                    VX[j] = _mm256_add_pd(VX[j], _mm256_mul_pd(b, dt));
-                    Z[j] = _mm256_add_pd(Z[j], _mm256_mul_pd(VZ[j], dt));
-                    X[j] = _mm256_add_pd(X[j], _mm256_mul_pd(VX[j], dt));
-                } else {
-                    Z[j] = _mm256_add_pd(Z[j], _mm256_mul_pd(VZ[j], dt));
-                    X[j] = _mm256_add_pd(X[j], _mm256_mul_pd(VX[j], dt));
-                    VZ[j] = _mm256_add_pd(VZ[j], _mm256_mul_pd(a, dt));
-                    VX[j] = _mm256_add_pd(VX[j], _mm256_mul_pd(b, dt));
-                }
-                const __m256d hit = _mm256_cmp_pd(Z[j], zero, _CMP_LE_OQ);
-                Z[j] = _mm256_blendv_pd(zero, Z[j], _mm256_cmp_pd(Z[j], zero, _CMP_GE_OQ));
-                __m256d q = _mm256_blendv_pd(zero, VZ[j], _mm256_cmp_pd(VZ[j], zero, _CMP_LE_OQ));
-                q = _mm256_mul_pd(q, _mm256_and_pd(hit, one));
-                VZ[j] = _mm256_sub_pd(VZ[j], q);
-                q = _mm256_mul_pd(q, MU[j]);
-                __m256d m = _mm256_blendv_pd(q, VX[j], _mm256_cmp_pd(VX[j], q, _CMP_GE_OQ));
-                const __m256d nq = _mm256_xor_pd(q, sign);
-                m = _mm256_blendv_pd(nq, m, _mm256_cmp_pd(m, nq, _CMP_LE_OQ));
-                VX[j] = _mm256_sub_pd(VX[j], m);
-                CT[j] = _mm256_and_pd(hit, _mm256_cmp_pd(VZ[j], zero, _CMP_LE_OQ));
-            }
-        }
-        if (A->tr_x || (A->w && n == nxt)) { /* the scalar recorders read the lanes */
-            for (int j = 0; j < NV; j++) {
-                _mm256_storeu_pd(B->x + V * j, X[j]); _mm256_storeu_pd(B->z + V * j, Z[j]);
-                _mm256_storeu_pd(B->vx + V * j, VX[j]); _mm256_storeu_pd(B->vz + V * j, VZ[j]);
-                const int mk = _mm256_movemask_pd(CT[j]);
-                for (int l = 0; l < V; l++) B->cont[V * j + l] = (mk >> l) & 1;
-            }
-            if (A->tr_x) record_traj(A, B, n);
-        }
-        if (!A->w) continue;
-        const __m256d wn = _mm256_set1_pd(A->w[n]);
-        const int wnz = A->w[n] != 0.0;
-        for (int j = 0; j < NV; j++) {
-            const int changed = _mm256_movemask_pd(_mm256_xor_pd(CT[j], PV[j]))
-                                & (int)((valid >> (V * j)) & 0xF);
-            if (changed) {
-                const int mk = _mm256_movemask_pd(CT[j]); /* rare: a transition in some lane; handle it lane by lane */
-                double zm[V];
-                _mm256_storeu_pd(zm, ZM[j]);
-                for (int l = 0; l < V; l++) {
-                    const int L = V * j + l;
-                    if (!((changed >> l) & 1)) continue;
-                    B->cont[L] = (mk >> l) & 1;
-                    B->zmax[L] = zm[l];
-                    record_event(A, B, L, n); /* resets B->zmax[L] to 0, sets prev */
-                    zm[l] = 0.0;
-                }
-                ZM[j] = _mm256_loadu_pd(zm);
-                PV[j] = CT[j];
-            }
-            /* zmax = (zmax >= z) ? zmax : z ; speed += x * w[n] where w[n] != 0 */
-            ZM[j] = _mm256_blendv_pd(Z[j], ZM[j], _mm256_cmp_pd(ZM[j], Z[j], _CMP_GE_OQ));
-            if (wnz) SP[j] = _mm256_add_pd(SP[j], _mm256_mul_pd(X[j], wn));
-        }
-        if (n == nxt) {
-            for (int l = 0; l < B->nl; l++) record_strobe(A, B, l, n);
-            nxt = next_strobe(A, B);
-        }
-    }
-    for (int j = 0; j < NV; j++) {
-        _mm256_storeu_pd(B->spd + V * j, SP[j]);
-        _mm256_storeu_pd(B->zmax + V * j, ZM[j]);
-    }
-}
-
-/* --- the AVX-512 path: run_block_avx2 with the block's 8 lanes in one register ----------
- * Operation for operation as run_block_avx2 (masks in __mmask8 instead of vector masks,
- * mask_blend for blendv), and glibc's 8-lane libmvec exp, which returns the 4-lane one's
- * bits (checked on 3.2e7 arguments in [-800, 0]; tests/test_reduced_kernel.py compares the
- * two paths' trajectories and records bit for bit). */
 __m512d _ZGVeN8v_exp(__m512d); /* glibc libmvec, AVX-512 */
 
-#define V8 8 /* doubles per AVX-512 vector */
-#define NV8 (LANES / V8)
-
-__attribute__((target("avx512f"))) static void run_block_avx512(const Args *A, Block *B)
-{
-    const __m512d zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0);
-    const __m512d dt = _mm512_set1_pd(A->dtau);
-    const __m512i sign = _mm512_set1_epi64((int64_t)0x8000000000000000ull);
-    __m512d X[NV8], Z[NV8], VX[NV8], VZ[NV8], G[NV8], AZ[NV8], AX[NV8], MU[NV8], SC[NV8];
-    __m512d ZM[NV8], SP[NV8];
-    __mmask8 CT[NV8], PV[NV8]; /* contact now and at the previous step */
-    for (int j = 0; j < NV8; j++) {
-        X[j] = _mm512_loadu_pd(B->x + V8 * j); Z[j] = _mm512_loadu_pd(B->z + V8 * j);
-        VX[j] = _mm512_loadu_pd(B->vx + V8 * j); VZ[j] = _mm512_loadu_pd(B->vz + V8 * j);
-        G[j] = _mm512_loadu_pd(B->G + V8 * j); AZ[j] = _mm512_loadu_pd(B->AZ + V8 * j);
-        AX[j] = _mm512_loadu_pd(B->AX + V8 * j); MU[j] = _mm512_loadu_pd(B->MU + V8 * j);
-        SC[j] = _mm512_loadu_pd(B->SC + V8 * j);
-        ZM[j] = zero; SP[j] = zero;
-        CT[j] = 0;
-        for (int l = 0; l < V8; l++)
-            CT[j] |= (__mmask8)((B->cont[V8 * j + l] ? 1u : 0u) << l);
-        PV[j] = CT[j];
-    }
-    int shared = 1; /* all lanes read the same drive row: broadcast instead of gathering */
-    for (int l = 1; l < LANES; l++) shared &= B->cp[l] == B->cp[0];
-    const uint64_t valid = (B->nl >= 64) ? ~0ull : ((1ull << B->nl) - 1ull); /* lanes that record */
-    int64_t nxt = A->w ? next_strobe(A, B) : A->n_steps + 1;
-
-    for (int64_t n = 0; n <= A->n_steps; n++) {
-        if (n > 0) {
-            const int64_t k = n - 1;
-            for (int j = 0; j < NV8; j++) {
-                __m512d cs, sn;
-                if (shared) {
-                    cs = _mm512_set1_pd(B->cp[0][k]);
-                    sn = _mm512_set1_pd(B->sp[0][k]);
-                } else {
-                    const double *const *c = B->cp + V8 * j, *const *s = B->sp + V8 * j;
-                    cs = _mm512_set_pd(c[7][k], c[6][k], c[5][k], c[4][k], c[3][k], c[2][k],
-                                       c[1][k], c[0][k]);
-                    sn = _mm512_set_pd(s[7][k], s[6][k], s[5][k], s[4][k], s[3][k], s[2][k],
-                                       s[1][k], s[0][k]);
-                }
-                const __m512d t = _mm512_mul_pd(Z[j], SC[j]);
-                __m512d c;
-                if (A->cubic) {
-                    __m512d u = _mm512_mul_pd(_mm512_mul_pd(t, t), t);
-                    u = _mm512_add_pd(u, one);
-                    c = _mm512_div_pd(one, u);
-                } else {
-                    const __mmask8 t0 = _mm512_cmp_pd_mask(t, zero, _CMP_EQ_OQ);
-                    c = (t0 == 0xFF) ? one : _mm512_mask_blend_pd(t0, _ZGVeN8v_exp(t), one);
-                }
-                __m512d a = _mm512_mul_pd(VZ[j], c);
-                a = _mm512_mul_pd(a, AZ[j]);
-                a = _mm512_sub_pd(G[j], a);
-                a = _mm512_add_pd(a, cs);
-                __m512d b = _mm512_mul_pd(VX[j], c);
-                b = _mm512_mul_pd(b, AX[j]);
-                b = _mm512_sub_pd(sn, b);
-                if (A->update_new) {
-                    VZ[j] = _mm512_add_pd(VZ[j], _mm512_mul_pd(a, dt));
-                    VX[j] = _mm512_add_pd(VX[j], _mm512_mul_pd(b, dt));
-                    Z[j] = _mm512_add_pd(Z[j], _mm512_mul_pd(VZ[j], dt));
-                    X[j] = _mm512_add_pd(X[j], _mm512_mul_pd(VX[j], dt));
-                } else {
-                    Z[j] = _mm512_add_pd(Z[j], _mm512_mul_pd(VZ[j], dt));
-                    X[j] = _mm512_add_pd(X[j], _mm512_mul_pd(VX[j], dt));
-                    VZ[j] = _mm512_add_pd(VZ[j], _mm512_mul_pd(a, dt));
-                    VX[j] = _mm512_add_pd(VX[j], _mm512_mul_pd(b, dt));
-                }
-                const __mmask8 hit = _mm512_cmp_pd_mask(Z[j], zero, _CMP_LE_OQ);
-                Z[j] = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(Z[j], zero, _CMP_GE_OQ), zero,
-                                            Z[j]);
-                __m512d q = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(VZ[j], zero, _CMP_LE_OQ),
-                                                 zero, VZ[j]);
-                q = _mm512_mul_pd(q, _mm512_maskz_mov_pd(hit, one));
-                VZ[j] = _mm512_sub_pd(VZ[j], q);
-                q = _mm512_mul_pd(q, MU[j]);
-                __m512d m = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(VX[j], q, _CMP_GE_OQ), q,
-                                                 VX[j]);
-                const __m512d nq =
-                    _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(q), sign));
-                m = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(m, nq, _CMP_LE_OQ), nq, m);
-                VX[j] = _mm512_sub_pd(VX[j], m);
-                CT[j] = hit & _mm512_cmp_pd_mask(VZ[j], zero, _CMP_LE_OQ);
-            }
-        }
-        if (A->tr_x || (A->w && n == nxt)) { /* the scalar recorders read the lanes */
-            for (int j = 0; j < NV8; j++) {
-                _mm512_storeu_pd(B->x + V8 * j, X[j]); _mm512_storeu_pd(B->z + V8 * j, Z[j]);
-                _mm512_storeu_pd(B->vx + V8 * j, VX[j]); _mm512_storeu_pd(B->vz + V8 * j, VZ[j]);
-                for (int l = 0; l < V8; l++) B->cont[V8 * j + l] = (CT[j] >> l) & 1;
-            }
-            if (A->tr_x) record_traj(A, B, n);
-        }
-        if (!A->w) continue;
-        const int wnz = A->w[n] != 0.0;
-        const __m512d wn = _mm512_set1_pd(A->w[n]);
-        for (int j = 0; j < NV8; j++) {
-            const __mmask8 changed = (CT[j] ^ PV[j]) & (__mmask8)(valid >> (V8 * j));
-            if (changed) { /* rare: a transition in some lane; handle it lane by lane */
-                double zm[V8];
-                _mm512_storeu_pd(zm, ZM[j]);
-                for (int l = 0; l < V8; l++) {
-                    const int L = V8 * j + l;
-                    if (!((changed >> l) & 1)) continue;
-                    B->cont[L] = (CT[j] >> l) & 1;
-                    B->zmax[L] = zm[l];
-                    record_event(A, B, L, n); /* resets B->zmax[L] to 0, sets prev */
-                    zm[l] = 0.0;
-                }
-                ZM[j] = _mm512_loadu_pd(zm);
-                PV[j] = CT[j];
-            }
-            /* zmax = (zmax >= z) ? zmax : z ; speed += x * w[n] where w[n] != 0 */
-            ZM[j] = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(ZM[j], Z[j], _CMP_GE_OQ), Z[j], ZM[j]);
-            if (wnz) SP[j] = _mm512_add_pd(SP[j], _mm512_mul_pd(X[j], wn));
-        }
-        if (n == nxt) {
-            for (int l = 0; l < B->nl; l++) record_strobe(A, B, l, n);
-            nxt = next_strobe(A, B);
-        }
-    }
-    for (int j = 0; j < NV8; j++) {
-        _mm512_storeu_pd(B->spd + V8 * j, SP[j]);
-        _mm512_storeu_pd(B->zmax + V8 * j, ZM[j]);
-    }
-}
+#define SEL(m, a, b) ((vd)(((vl)(a) & (m)) | ((vl)(b) & ~(m))))
+#define PAPER_KERNEL_SIMD_BODY
+#define W 4
+#define RUN_BLOCK run_block_avx2
+#define TARGET "avx2"
+#define VEXP(t) ((vd)_ZGVdN4v_exp((__m256d)(t)))
+#define MOVEMASK(m) _mm256_movemask_pd((__m256d)(m))
+#include "paper_kernel.c" /* this file: its SIMD body */
+#undef W
+#undef RUN_BLOCK
+#undef TARGET
+#undef VEXP
+#undef MOVEMASK
+#define W 8
+#define RUN_BLOCK run_block_avx512
+#define TARGET "avx512f"
+#define VEXP(t) ((vd)_ZGVeN8v_exp((__m512d)(t)))
+#define MOVEMASK(m) ((int)_mm512_test_epi64_mask((__m512i)(m), (__m512i)(m)))
+#include "paper_kernel.c" /* this file: its SIMD body */
+#undef PAPER_KERNEL_SIMD_BODY
 #else
 #define HAVE_AVX2_PATH 0
 #endif
@@ -563,3 +328,137 @@ int64_t hmj_paper_run(
     (void)avx512;
     return overflow;
 }
+
+#else /* PAPER_KERNEL_SIMD_BODY: run_block_scalar's step on W lanes per instruction */
+__attribute__((target(TARGET))) static void RUN_BLOCK(const Args *A, Block *B)
+{
+    typedef double vd __attribute__((vector_size(8 * W)));
+    typedef int64_t vl __attribute__((vector_size(8 * W)));
+    typedef double vd_u __attribute__((vector_size(8 * W), aligned(8))); /* unaligned */
+    typedef int64_t vl_u __attribute__((vector_size(8 * W), aligned(8)));
+    enum { NVW = LANES / W, FULL = (1 << W) - 1 };
+#define LOAD(p) ((vd)(*(const vd_u *)(p)))
+#define STORE(p, v) (*(vd_u *)(p) = (v))
+    const vd zero = {0}, one = zero + 1.0, dt = zero + A->dtau;
+    const vl sign = (vl){0} | INT64_MIN; /* the sign bit */
+    vd X[NVW], Z[NVW], VX[NVW], VZ[NVW], G[NVW], AZ[NVW], AX[NVW], MU[NVW], SC[NVW];
+    vd ZM[NVW], SP[NVW];
+    vl CT[NVW], PV[NVW]; /* contact masks now and at the previous step */
+    for (int j = 0; j < NVW; j++) {
+        X[j] = LOAD(B->x + W * j); Z[j] = LOAD(B->z + W * j);
+        VX[j] = LOAD(B->vx + W * j); VZ[j] = LOAD(B->vz + W * j);
+        G[j] = LOAD(B->G + W * j); AZ[j] = LOAD(B->AZ + W * j);
+        AX[j] = LOAD(B->AX + W * j); MU[j] = LOAD(B->MU + W * j);
+        SC[j] = LOAD(B->SC + W * j);
+        ZM[j] = zero; SP[j] = zero;
+        int64_t ct[W];
+        for (int l = 0; l < W; l++) ct[l] = -(int64_t)B->cont[W * j + l];
+        CT[j] = *(const vl_u *)ct;
+        PV[j] = CT[j];
+    }
+    int shared = 1; /* all lanes read the same drive row: broadcast instead of gathering */
+    for (int l = 1; l < LANES; l++) shared &= B->cp[l] == B->cp[0];
+    const uint64_t valid = (B->nl >= 64) ? ~0ull : ((1ull << B->nl) - 1ull); /* lanes that record */
+    int64_t nxt = A->w ? next_strobe(A, B) : A->n_steps + 1;
+
+    for (int64_t n = 0; n <= A->n_steps; n++) {
+        if (n > 0) {
+            const int64_t k = n - 1;
+            for (int j = 0; j < NVW; j++) {
+                vd cs, sn;
+                if (shared) {
+                    cs = zero + B->cp[0][k];
+                    sn = zero + B->sp[0][k];
+                } else {
+                    for (int l = 0; l < W; l++) {
+                        cs[l] = B->cp[W * j + l][k];
+                        sn[l] = B->sp[W * j + l][k];
+                    }
+                }
+                const vd t = Z[j] * SC[j];
+                vd c;
+                if (A->cubic) {
+                    vd u = (t * t) * t;
+                    u = u + one;
+                    c = one / u;
+                } else {
+                    const vl t0 = t == zero;
+                    c = (MOVEMASK(t0) == FULL) ? one : SEL(t0, one, VEXP(t));
+                }
+                vd a = VZ[j] * c;
+                a = a * AZ[j];
+                a = G[j] - a;
+                a = a + cs;
+                vd b = VX[j] * c;
+                b = b * AX[j];
+                b = sn - b;
+                if (A->update_new) {
+                    VZ[j] = VZ[j] + a * dt;
+                    VX[j] = VX[j] + b * dt;
+                    Z[j] = Z[j] + VZ[j] * dt;
+                    X[j] = X[j] + VX[j] * dt;
+                } else {
+                    Z[j] = Z[j] + VZ[j] * dt;
+                    X[j] = X[j] + VX[j] * dt;
+                    VZ[j] = VZ[j] + a * dt;
+                    VX[j] = VX[j] + b * dt;
+                }
+                const vl hit = Z[j] <= zero;
+                Z[j] = SEL(Z[j] >= zero, Z[j], zero);
+                vd q = SEL(VZ[j] <= zero, VZ[j], zero);
+                q = q * (vd)(hit & (vl)one);
+                VZ[j] = VZ[j] - q;
+                q = q * MU[j];
+                vd m = SEL(VX[j] >= q, VX[j], q);
+                const vd nq = (vd)((vl)q ^ sign);
+                m = SEL(m <= nq, m, nq);
+                VX[j] = VX[j] - m;
+                CT[j] = hit & (VZ[j] <= zero);
+            }
+        }
+        if (A->tr_x || (A->w && n == nxt)) { /* the scalar recorders read the lanes */
+            for (int j = 0; j < NVW; j++) {
+                STORE(B->x + W * j, X[j]); STORE(B->z + W * j, Z[j]);
+                STORE(B->vx + W * j, VX[j]); STORE(B->vz + W * j, VZ[j]);
+                const int mk = MOVEMASK(CT[j]);
+                for (int l = 0; l < W; l++) B->cont[W * j + l] = (mk >> l) & 1;
+            }
+            if (A->tr_x) record_traj(A, B, n);
+        }
+        if (!A->w) continue;
+        const vd wn = zero + A->w[n];
+        const int wnz = A->w[n] != 0.0;
+        for (int j = 0; j < NVW; j++) {
+            const int changed = MOVEMASK(CT[j] ^ PV[j]) & (int)((valid >> (W * j)) & FULL);
+            if (changed) { /* rare: a transition in some lane; handle it lane by lane */
+                const int mk = MOVEMASK(CT[j]);
+                double zm[W];
+                STORE(zm, ZM[j]);
+                for (int l = 0; l < W; l++) {
+                    const int L = W * j + l;
+                    if (!((changed >> l) & 1)) continue;
+                    B->cont[L] = (mk >> l) & 1;
+                    B->zmax[L] = zm[l];
+                    record_event(A, B, L, n); /* resets B->zmax[L] to 0, sets prev */
+                    zm[l] = 0.0;
+                }
+                ZM[j] = LOAD(zm);
+                PV[j] = CT[j];
+            }
+            /* zmax = (zmax >= z) ? zmax : z ; speed += x * w[n] where w[n] != 0 */
+            ZM[j] = SEL(ZM[j] >= Z[j], ZM[j], Z[j]);
+            if (wnz) SP[j] = SP[j] + X[j] * wn;
+        }
+        if (n == nxt) {
+            for (int l = 0; l < B->nl; l++) record_strobe(A, B, l, n);
+            nxt = next_strobe(A, B);
+        }
+    }
+    for (int j = 0; j < NVW; j++) {
+        STORE(B->spd + W * j, SP[j]);
+        STORE(B->zmax + W * j, ZM[j]);
+    }
+#undef LOAD
+#undef STORE
+}
+#endif

@@ -145,7 +145,7 @@ static void cutoffs(int law, const mjtNum s[BLOCK], mjtNum c[BLOCK]) {
 typedef struct {
   mjtNum rx[BLOCK], ry[BLOCK], rz[BLOCK];     // lever arms R p_k, world
   mjtNum s[BLOCK], c[BLOCK], kw[BLOCK];       // cutoff argument, cutoff, M omega w_k
-  mjtNum nx[BLOCK], ny[BLOCK], nz[BLOCK];     // the bed's normal (tilted beds only)
+  mjtNum nx[BLOCK], ny[BLOCK], nz[BLOCK];     // the bed's normal
   mjtNum f0[BLOCK], f1[BLOCK], f2[BLOCK];     // patch forces
   mjtNum t0[BLOCK], t1[BLOCK], t2[BLOCK];     // their torques about the platform origin
 } Lanes;
@@ -161,30 +161,11 @@ static void lever_arms(const mjtNum* pb, int nl, const mjtNum R[9], mjtNum mo, L
   }
 }
 
-// The patch forces of a block on a level bed (normal (-0, -0, 1), so v_n = v_z and the
-// tangential part is (v_x, v_y, 0)): the general formulas of tilted_forces() with that
-// normal, which give the same numbers (the products with -0 and the differences
-// v_z - v_n are signed zeros, and adding a zero changes no nonzero number), without the
-// products.
-static void level_forces(const mjtNum v[3], const mjtNum w[3], mjtNum alpha_z,
-                         mjtNum alpha_x, Lanes* L) {
-  for (int j = 0; j < BLOCK; j++) {
-    mjtNum rx = L->rx[j], ry = L->ry[j], rz = L->rz[j];
-    mjtNum vx = v[0] + (w[1] * rz - w[2] * ry);
-    mjtNum vy = v[1] + (w[2] * rx - w[0] * rz);
-    mjtNum vz = v[2] + (w[0] * ry - w[1] * rx);
-    mjtNum kc = L->kw[j] * L->c[j];
-    mjtNum f0 = -alpha_x * (kc * vx), f1 = -alpha_x * (kc * vy), f2 = -alpha_z * (kc * vz);
-    L->f0[j] = f0, L->f1[j] = f1, L->f2[j] = f2;
-    L->t0[j] = ry * f2 - rz * f1;
-    L->t1[j] = rz * f0 - rx * f2;
-    L->t2[j] = rx * f1 - ry * f0;
-  }
-}
-
-// The patch forces of a block on a tilted bed: alpha_z on the velocity's part along the
-// normal n, alpha_x on the rest (Eqs. az, ax normal and tangential to the bed).
-static void tilted_forces(const mjtNum v[3], const mjtNum w[3], mjtNum alpha_z,
+// The patch forces of a block: alpha_z on the velocity's part along the bed's normal n,
+// alpha_x on the rest (Eqs. az, ax normal and tangential to the bed). A level bed's normal
+// (-0, -0, 1) gives Eqs. az, ax as written: its products are signed zeros or exact, and
+// adding a zero changes no nonzero number.
+static void patch_forces(const mjtNum v[3], const mjtNum w[3], mjtNum alpha_z,
                           mjtNum alpha_x, Lanes* L) {
   for (int j = 0; j < BLOCK; j++) {
     mjtNum rx = L->rx[j], ry = L->ry[j], rz = L->rz[j];
@@ -385,6 +366,9 @@ static int wrench(const mjModel* m, const mjData* d, mjtNum force[3], mjtNum tor
 
   mjtNum fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0;  // the sums
   Lanes L;
+  for (int j = 0; j < BLOCK; j++) {  // level (shape_normal's for shape < 0); a shape sets its own
+    L.nx[j] = -0.0, L.ny[j] = -0.0, L.nz[j] = 1.0;
+  }
   for (int k0 = 0; k0 < n; k0 += BLOCK) {
     int nl = n - k0 < BLOCK ? n - k0 : BLOCK;  // patches in this block
     lever_arms(p + HOPPER_HEADER_SIZE + HOPPER_PATCH_STRIDE * k0, nl, R, mo, &L);
@@ -410,11 +394,7 @@ static int wrench(const mjModel* m, const mjData* d, mjtNum force[3], mjtNum tor
       }
     }
     cutoffs(law, L.s, L.c);
-    if (shape < 0) {
-      level_forces(v, w, alpha_z, alpha_x, &L);
-    } else {
-      tilted_forces(v, w, alpha_z, alpha_x, &L);
-    }
+    patch_forces(v, w, alpha_z, alpha_x, &L);
     for (int j = 0; j < nl; j++) {
       fx += L.f0[j];
       fy += L.f1[j];
