@@ -70,17 +70,38 @@ def test_height_function_matches_mujoco_ray_casts(sloped_model, geom):
     assert np.abs(got - want).max() < 1e-12
 
 
+def _face_plane_heights_m(bed: BedSurface, xy: np.ndarray) -> np.ndarray:
+    """World z at ``xy`` of the planes of the triangles of the cells within one cell of it
+    (each cell split along its (r, c)-(r+1, c+1) diagonal, as MuJoCo triangulates it)."""
+    nrow, ncol = bed.grid_shape
+    dx, dy = bed.cell_m
+    fc = (xy[0] - bed.origin_xy_m[0] + bed.half_size_m[0]) / dx
+    fr = (xy[1] - bed.origin_xy_m[1] + bed.half_size_m[1]) / dy
+    out = []
+    for r in range(int(fr) - 1, int(fr) + 2):
+        for c in range(int(fc) - 1, int(fc) + 2):
+            if 0 <= r < nrow - 1 and 0 <= c < ncol - 1:
+                u, v = fc - c, fr - r
+                h00, h10 = bed.data[r, c], bed.data[r, c + 1]
+                h01, h11 = bed.data[r + 1, c], bed.data[r + 1, c + 1]
+                out += [h00 + u * (h10 - h00) + v * (h11 - h10),
+                        h00 + u * (h11 - h01) + v * (h01 - h00)]
+    return bed.height_m + bed.elevation_m * np.array(out)
+
+
 @pytest.mark.parametrize("base_contact", ["envelope", "spheres"])
 def test_height_function_matches_mujoco_contacts(base_contact):
     """Contact spheres pressed into the bed at random places: each contact's point on the
     bed side lies on the surface of :func:`bed_height_m` of the hfield they collide with
-    (the upper envelope for "envelope", the grains for "spheres")."""
+    (the upper envelope for "envelope", the grains for "spheres"), or, for the seam hits
+    MuJoCo >= 4.2 projects onto exterior faces (changelog 4.2.0, item 12), on the plane of
+    one of that surface's triangles within a cell of it; both to 1e-12 m."""
     m = hm.build_model(dataclasses.replace(SLOPED, base_contact=base_contact))
     bed_id = m.geom(CONTACT_BED_GEOM if base_contact == "envelope" else BED_GEOM).id
     bed = BedSurface.from_model(m, bed_id)
     d = mujoco.MjData(m)
     rng = np.random.default_rng(11)
-    checked = walls = 0
+    checked = walls = projected = 0
     worst = 0.0
     for _ in range(40):
         mujoco.mj_resetDataKeyframe(m, d, 0)
@@ -105,10 +126,15 @@ def test_height_function_matches_mujoco_contacts(base_contact):
                 walls += 1
                 continue
             surface = con.pos - 0.5 * con.dist * normal  # the bed's side of the contact
-            worst = max(worst, abs(surface[2] - bed_height_m(bed, surface[:2])))
+            off = abs(surface[2] - bed_height_m(bed, surface[:2]))
+            if off > 1e-12:
+                projected += 1
+                off = np.abs(_face_plane_heights_m(bed, surface[:2]) - surface[2]).min()
+            worst = max(worst, off)
             checked += 1
     assert checked > 200
     assert walls < 0.25 * (walls + checked)
+    assert projected < 0.25 * checked  # most contacts are on the surface itself
     assert worst < 1e-12
 
 
