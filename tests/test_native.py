@@ -180,6 +180,17 @@ def test_batch_groups_runs_of_different_lengths():
     assert [len(t) for t in out] == [len(hopper_mj.simulate(duration_s=d)) for d in (0.01, 0.02)]
 
 
+def test_batch_groups_runs_of_different_data_layouts():
+    """A heightfield's model (more geoms) and a plane's of the same length: mujoco.rollout
+    refuses them in one call, so they run in separate groups, each as if alone."""
+    hf = dict(duration_s=0.01, bed="heightfield", substrate="millet", bed_length_m=0.12,
+              bed_width_m=0.06, bed_behind_m=0.03)
+    configs = [dict(duration_s=0.01), hf, dict(duration_s=0.01, seed=1)]
+    out = simulate_many(configs, nthread=2)
+    for c, t in zip(configs, out, strict=True):
+        assert np.array_equal(t.qpos, hopper_mj.simulate(**c).qpos)
+
+
 def test_batch_bad_input():
     with pytest.raises(ValueError, match="empty"):
         simulate_many([])

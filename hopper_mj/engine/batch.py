@@ -26,9 +26,17 @@ def default_threads() -> int:
     return max(1, len(os.sched_getaffinity(0)))
 
 
+LAYOUT_SIZES = ("nq", "nv", "na", "nu", "nsensordata", "njnt", "nbody", "ngeom", "nsite",
+                "nbvh", "nmocap", "neq", "ntendon", "nplugin", "npluginstate", "nuserdata")
+"""Model sizes that shape an MjData: mujoco.rollout (4.2) refuses models of one call whose
+data layouts differ (a heightfield's model has more geoms and bounding volumes)."""
+
+
 def _signature(p: RunPlan) -> tuple[int, ...]:
+    """Plans that may share one rollout: the same steps, sampling and data layout."""
     m = p.model
-    return (p.n_steps, p.steps_per_sample, m.nq, m.nv, m.na, m.nu, m.nsensordata)
+    return (p.n_steps, p.steps_per_sample, p.stepper.data.nbuffer,
+            *(getattr(m, k) for k in LAYOUT_SIZES))
 
 
 def plans_for(configs: Sequence[Mapping[str, Any]]) -> list[RunPlan]:
