@@ -122,7 +122,7 @@ def test_height_function_matches_mujoco_contacts(base_contact):
             normal = con.frame[:3] if con.geom1 == bed_id else -con.frame[:3]  # bed -> sphere
             if normal[2] < 0.5:
                 # MuJoCo resolves some sphere-prism overlaps through a prism's vertical
-                # side wall (~14 % here; docs/heightfield.md): those are not on the surface
+                # side wall (3 % here on MuJoCo 4.2; docs/heightfield.md): not on the surface
                 walls += 1
                 continue
             surface = con.pos - 0.5 * con.dist * normal  # the bed's side of the contact
