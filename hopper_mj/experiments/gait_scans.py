@@ -22,13 +22,13 @@ from typing import Any
 
 from hopper_core import estimates
 from hopper_mj.experiments.observe import (
-    BED_HEIGHT_A,
     DURATION_S,
     GRANULAR,
     LONG_JUMP_FRACTION,
     STRETCH_PERIODS,
     VISIBLE_TILT_DEG,
     measure_all,
+    o2_holds,
 )
 from hopper_mj.physics import compliance
 from hopper_mj.physics.params import HopperParams
@@ -55,11 +55,6 @@ def relaxation_periods(p: HopperParams) -> float:
     """The bed's relaxation time c / k (Lysmer's analog under this base) in motor periods."""
     bed = p.bed_contact
     return bed.damping_n_s_m / bed.stiffness_n_m * p.resolved_frequency_hz
-
-
-def o2_holds(m: dict[str, Any]) -> bool:
-    """O2's criterion on one run: a one-period run >= 10 periods whose hops stay <= 2 A."""
-    return m["period1_periods"] >= STRETCH_PERIODS and m["period1_max_apex_a"] <= BED_HEIGHT_A
 
 
 def bed_markdown(res: dict[str, dict[str, Any]]) -> str:
@@ -167,5 +162,5 @@ def suction_markdown(res: dict[str, dict[str, Any]]) -> str:
 
 
 __all__ = ["SHEAR_WAVE_SPEEDS_M_S", "SUCTION_SCALES", "VOLTAGE_V", "bed_markdown",
-           "bed_stiffness_scan", "o2_holds", "relaxation_periods", "suction_markdown",
+           "bed_stiffness_scan", "relaxation_periods", "suction_markdown",
            "suction_scan", "verdicts"]

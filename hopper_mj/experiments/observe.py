@@ -31,6 +31,12 @@ VISIBLE_TILT_DEG = 1.0  # a 1000 frame/s video of a 4 cm platform would show mor
 LONG_JUMP_FRACTION = 0.5  # the longest jump reaches at least half of A Gamma / 2
 
 
+def o2_holds(m: dict[str, Any]) -> bool:
+    """O2's criterion on one run's measurements: a one-period stretch of at least
+    STRETCH_PERIODS periods whose hops stay within BED_HEIGHT_A of the bed."""
+    return m["period1_periods"] >= STRETCH_PERIODS and m["period1_max_apex_a"] <= BED_HEIGHT_A
+
+
 def measure_3d(t: Trajectory) -> dict[str, Any]:
     """Speed, Gamma, the gait stretches and hops (gait_stretches) and the tilt amplitude
     (sqrt 2 x RMS of pitch or roll, after the transient) and largest tilt, in degrees."""

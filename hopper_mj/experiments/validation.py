@@ -31,6 +31,7 @@ from hopper_mj.experiments.observe import (
     STRETCH_PERIODS,
     VISIBLE_TILT_DEG,
     measure_all,
+    o2_holds,
 )
 from hopper_mj.io import atomic_write_bytes, check_outputs, provenance, write_sidecar
 from hopper_mj.physics import compliance
@@ -129,10 +130,6 @@ def _o1(res: dict) -> Row:
 def _o2(res: dict) -> Row:
     names = [f"{s}_{v:g}v" for s in GRANULAR for v in VOLTAGES]
 
-    def ok(m: dict[str, Any]) -> bool:
-        return (m["period1_periods"] >= STRETCH_PERIODS
-                and m["period1_max_apex_a"] <= BED_HEIGHT_A)
-
     def fmt(m: dict[str, Any]) -> str:
         return (f"{m['period1_periods']} periods, max {_fmt(m['period1_max_apex_a'], '.2f')} A "
                 f"({m['hops_per_period']:.2f} hops per period)")
@@ -143,7 +140,7 @@ def _o2(res: dict) -> Row:
                "its highest hop", f">= {STRETCH_PERIODS} periods, highest hop <= "
                f"{BED_HEIGHT_A:g} A, in all six runs",
                _side(res, names, "3d", fmt), _side(res, names, "2d", fmt),
-               all(ok(res[n]["3d"]) for n in names),
+               all(o2_holds(res[n]["3d"]) for n in names),
                {n: {k: res[n][m][k] for k in ("period1_periods", "period1_max_apex_a")}
                 for n in names for m in ("3d",)})
 
