@@ -180,3 +180,22 @@ def test_import_mujoco_loads_the_plugins_through_the_entry_point():
         """)
     assert res.returncode == 0, res.stderr
     assert "LOADED: 1" in res.stdout
+
+
+@pytest.mark.skipif(not _entry_point_installed(),
+                    reason="the mujoco.plugins entry point is not installed (pip install -e .)")
+@pytest.mark.parametrize("module", ["hopper_mj.physics.native", "hopper_mj.physics.aero"])
+def test_the_entry_point_loads_when_a_module_it_imports_is_imported_first(module):
+    """``from hopper_mj.physics import native`` before anything else imports mujoco: its
+    entry point then imports native itself, which must not be half-imported (it once was,
+    and the plugins were not loaded: "partially initialized module")."""
+    res = _python(f"""
+        import warnings
+        warnings.simplefilter("error")
+        import {module}
+        import mujoco
+        m = mujoco.MjModel.from_xml_path("models/scene_plane.xml")
+        print("LOADED:", m.nplugin)
+        """)
+    assert res.returncode == 0, res.stderr
+    assert "LOADED: 1" in res.stdout
