@@ -109,6 +109,59 @@ def test_native_generalized_force_equals_mj_applyFT(joint):
         np.testing.assert_array_equal(d.qfrc_passive, before + qfrc)
 
 
+def _chain_model() -> mujoco.MjModel:
+    """The law on a plate at the end of a chain: a hinge-and-slide arm, a body welded to it
+    and the plate on a slide and a ball, just above a plane."""
+    patches = aero.patch_grid(0.04, 0.04, 0.004, 4)
+    law = aero.pack(body_id=3, bed_geom_id=0, mass_kg=0.01, omega_rad_s=1800.0, alpha_z=4.0,
+                    alpha_x=0.5, amplitude_m=1e-4, cutoff="cubic", h=0.5, patches=patches)
+    xml = f"""<mujoco><worldbody><geom type="plane" size="1 1 0.1"/>
+      <body pos="0 0 0.0522"><joint type="hinge" axis="0 1 0"/><joint type="slide" axis="1 0 0"/>
+        <geom type="sphere" size="0.01" pos="0 0 0.03"/>
+        <body pos="0.05 0 0"><geom type="sphere" size="0.01" pos="0 0 0.03"/>
+          <body pos="0.05 0 -0.05"><joint type="slide" axis="0 0 1"/><joint type="ball"/>
+            <geom type="box" size="0.02 0.02 0.002"/></body></body></body></worldbody>
+      <custom><numeric name="{aero.NUMERIC_NAME}" data="{' '.join(map(repr, law.tolist()))}"/></custom>
+      </mujoco>"""
+    return mujoco.MjModel.from_xml_string(xml)
+
+
+def test_generalized_force_on_a_chain_of_bodies_equals_mj_applyFT():
+    """The dof chain body by body (multi-joint bodies, a welded body between): what
+    mj_applyFT gives for the native wrench, to rounding."""
+    m = _chain_model()
+    d = mujoco.MjData(m)
+    rng = np.random.default_rng(11)
+    for _ in range(5):
+        mujoco.mj_resetData(m, d)
+        d.qvel[:] = rng.normal(scale=0.3, size=m.nv)
+        mujoco.mj_forward(m, d)
+        status, force, torque = native.wrench(m, d)
+        got_status, qfrc = native.generalized_force(m, d)
+        want = native.applied_by_mujoco(m, d, force, torque)
+        assert status == got_status == 1 and np.count_nonzero(want) == m.nv
+        np.testing.assert_allclose(qfrc, want, rtol=0, atol=1e-14 * np.abs(want).max())
+
+
+@pytest.mark.parametrize("model", ["hopper", "chain"])
+def test_the_law_reads_the_body_velocity_mj_objectVelocity_gives(model):
+    """The callback computes the body's velocity itself, operation for operation as
+    mj_objectVelocity: the same bits, on the hopper and at the end of a chain."""
+    m = hm.build_model(HopperParams()) if model == "hopper" else _chain_model()
+    d = mujoco.MjData(m)
+    body = aero.law_of(m).body_id
+    rng = np.random.default_rng(5)
+    lib = native.library()
+    for _ in range(50):
+        mujoco.mj_resetData(m, d)
+        d.qvel[:] = rng.normal(scale=0.5, size=m.nv)
+        mujoco.mj_forward(m, d)
+        got, want = np.empty(6), np.empty(6)
+        lib.hopper_aero_body_velocity(m._address, d._address, body, got.ctypes.data)
+        mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_XBODY, body, want, 0)
+        np.testing.assert_array_equal(got, want)
+
+
 @pytest.mark.parametrize("kw", [dict(), dict(joint="planar"), dict(aero_patches=3),
                                 dict(aero_patches=5, substrate="millet", voltage_v=3.0)])
 def test_plane_path_in_simd_lanes_and_in_plain_c_gives_the_same_bits(kw):

@@ -102,12 +102,20 @@ static void shape_normal(const mjModel* m, int shape, mjtNum x, mjtNum y, mjtNum
   n[0] = -gx / norm, n[1] = -gy / norm, n[2] = 1.0 / norm;
 }
 
+// Whether numeric field i of m is named "hopper_aero": its 12 bytes (name and terminator)
+// compared inline, where they fit in the names buffer (strcmp was a call per evaluation).
+static int is_law_numeric(const mjModel* m, int i) {
+  int adr = m->name_numericadr[i];
+  return adr + (int)sizeof kNumericName <= m->nnames &&
+         memcmp(m->names + adr, kNumericName, sizeof kNumericName) == 0;
+}
+
 // The law's parameters of model m, or NULL if it has none (or a malformed field).
 static const mjtNum* law_params(const mjModel* m, int* n_patch) {
   // A linear scan of the (few) numeric fields: cheaper per call than mj_name2id here.
   int id = -1;
   for (int i = 0; i < m->nnumeric; i++) {
-    if (strcmp(m->names + m->name_numericadr[i], kNumericName) == 0) {
+    if (is_law_numeric(m, i)) {
       id = i;
       break;
     }
@@ -318,6 +326,21 @@ static void plane_sums(const PlaneIn* in, mjtNum out[6], int simd) {
   plane_sums_scalar(in, out);
 }
 
+// The body's (angular, linear) velocity at its frame origin, world frame: what
+// mj_objectVelocity(m, d, mjOBJ_XBODY, body, vel6, 0) gives, operation for operation
+// (cvel is about the subtree com of the body's root; lin -= (xpos - com) x ang), without
+// the call (tests/test_native.py compares the bits).
+static void body_velocity(const mjModel* m, const mjData* d, int body, mjtNum vel6[6]) {
+  const mjtNum* cvel = d->cvel + 6 * body;
+  const mjtNum* xpos = d->xpos + 3 * body;
+  const mjtNum* com = d->subtree_com + 3 * m->body_rootid[body];
+  mjtNum dif[3] = {xpos[0] - com[0], xpos[1] - com[1], xpos[2] - com[2]};
+  vel6[0] = cvel[0], vel6[1] = cvel[1], vel6[2] = cvel[2];
+  vel6[3] = cvel[3] - (dif[1] * cvel[2] - dif[2] * cvel[1]);
+  vel6[4] = cvel[4] - (dif[2] * cvel[0] - dif[0] * cvel[2]);
+  vel6[5] = cvel[5] - (dif[0] * cvel[1] - dif[1] * cvel[0]);
+}
+
 // Total force and torque (about the platform origin, world frame) of the law now, and the
 // body they act on. Returns 0 when the model has no law (or no bed, or zero coefficients),
 // 1 otherwise, -1 for a bed this library cannot evaluate. simd: whether the plane path may
@@ -343,7 +366,7 @@ static int wrench(const mjModel* m, const mjData* d, mjtNum force[3], mjtNum tor
   if (bed < 0 || (alpha_z == 0 && alpha_x == 0)) return 0;
 
   mjtNum vel6[6];  // (angular, linear) at the body frame origin, world frame
-  mj_objectVelocity(m, d, mjOBJ_XBODY, body, vel6, 0);
+  body_velocity(m, d, body, vel6);
   const mjtNum* w = vel6;
   const mjtNum* v = vel6 + 3;
   const mjtNum* xpos = d->xpos + 3 * body;
@@ -426,11 +449,16 @@ static void apply_wrench(const mjModel* m, const mjData* d, const mjtNum force[3
       torque[0] + (off[1] * force[2] - off[2] * force[1]),
       torque[1] + (off[2] * force[0] - off[0] * force[2]),
       torque[2] + (off[0] * force[1] - off[1] * force[0])};
-  for (int i = m->body_dofadr[body] + m->body_dofnum[body] - 1; i >= 0;
-       i = m->dof_parentid[i]) {
-    const mjtNum* cd = d->cdof + 6 * i;
-    qfrc[i] += (cd[0] * tc[0] + cd[1] * tc[1] + cd[2] * tc[2]) +
-               (cd[3] * force[0] + cd[4] * force[1] + cd[5] * force[2]);
+  // body by body up the chain: each body's dofs are contiguous, the last one's parent is
+  // the last dof of the nearest ancestor that has dofs (dof_parentid of its first dof)
+  for (int last = m->body_dofadr[body] + m->body_dofnum[body] - 1; last >= 0;) {
+    int first = m->body_dofadr[m->dof_bodyid[last]];
+    for (int i = last; i >= first; i--) {
+      const mjtNum* cd = d->cdof + 6 * i;
+      qfrc[i] += (cd[0] * tc[0] + cd[1] * tc[1] + cd[2] * tc[2]) +
+                 (cd[3] * force[0] + cd[4] * force[1] + cd[5] * force[2]);
+    }
+    last = m->dof_parentid[first];
   }
 }
 
@@ -446,6 +474,11 @@ int hopper_aero_wrench_scalar(const mjModel* m, const mjData* d, mjtNum force[3]
                               mjtNum torque[3]) {
   int body = -1;
   return wrench(m, d, force, torque, &body, 0);
+}
+
+// The body velocity the law reads, for the test that it is mj_objectVelocity's to the bit.
+void hopper_aero_body_velocity(const mjModel* m, const mjData* d, int body, mjtNum vel6[6]) {
+  body_velocity(m, d, body, vel6);
 }
 
 // Whether the plane path runs in AVX2 registers on this machine.

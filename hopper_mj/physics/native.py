@@ -132,6 +132,9 @@ def library() -> ctypes.CDLL:
     lib.hopper_aero_wrench_scalar.restype = ctypes.c_int
     lib.hopper_aero_wrench_scalar.argtypes = lib.hopper_aero_wrench.argtypes
     lib.hopper_aero_simd.restype = ctypes.c_int
+    lib.hopper_aero_body_velocity.restype = None
+    lib.hopper_aero_body_velocity.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_int,
+                                              ctypes.c_void_p]
     lib.hopper_aero_qfrc.restype = ctypes.c_int
     lib.hopper_aero_qfrc.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p]
     lib.hopper_suction_in_model.restype = ctypes.c_int
