@@ -115,13 +115,14 @@ def _chain_model() -> mujoco.MjModel:
     patches = aero.patch_grid(0.04, 0.04, 0.004, 4)
     law = aero.pack(body_id=3, bed_geom_id=0, mass_kg=0.01, omega_rad_s=1800.0, alpha_z=4.0,
                     alpha_x=0.5, amplitude_m=1e-4, cutoff="cubic", h=0.5, patches=patches)
+    data = " ".join(map(repr, law.tolist()))
     xml = f"""<mujoco><worldbody><geom type="plane" size="1 1 0.1"/>
       <body pos="0 0 0.0522"><joint type="hinge" axis="0 1 0"/><joint type="slide" axis="1 0 0"/>
         <geom type="sphere" size="0.01" pos="0 0 0.03"/>
         <body pos="0.05 0 0"><geom type="sphere" size="0.01" pos="0 0 0.03"/>
           <body pos="0.05 0 -0.05"><joint type="slide" axis="0 0 1"/><joint type="ball"/>
             <geom type="box" size="0.02 0.02 0.002"/></body></body></body></worldbody>
-      <custom><numeric name="{aero.NUMERIC_NAME}" data="{' '.join(map(repr, law.tolist()))}"/></custom>
+      <custom><numeric name="{aero.NUMERIC_NAME}" data="{data}"/></custom>
       </mujoco>"""
     return mujoco.MjModel.from_xml_string(xml)
 
