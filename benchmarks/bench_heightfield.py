@@ -2,12 +2,13 @@
 against the plane bed, and the wall time of a 2 s run.
 
 Prints first, per substrate, the time to build a heightfield model (build_model, default
-"envelope" contact) the current way (the elevations as in-memory hfield files, 2 x 2
-stand-ins in the trial compiles, the envelope kept with the bed's cached layers) and the
-previous way (``MjsHField.userdata`` from a Python list, the trial compiles on the full
-hfields, the envelope recomputed), in the same process, interleaved: with the bed's
-layers already generated (what a sweep point pays after the first), from scratch, and for
-a sweep of --points points on one bed that differ in the voltage; and the ratios. Then
+"envelope" contact) the current way (the elevations as in-memory hfield files kept with
+the bed's cached layers and compiled from a kept MjVfs, 2 x 2 stand-ins in the trial
+compiles, the envelope kept with the layers) and the previous way (``MjsHField.userdata``
+from a Python list, the trial compiles on the full hfields, the elevations normalised and
+the envelope recomputed), in the same process, interleaved: with the bed's layers already
+generated (what a sweep point pays after the first), from scratch, and for a sweep of
+--points points on one bed that differ in the voltage; and the ratios. Then
 (unless --build-only), per substrate and contact representation (``base_contact``:
 "envelope" and "spheres"): the bed's size and generation time, the median cost of
 mj_step (native suction callback) while the platform hops at 5.5 V, its ratio to the
@@ -26,6 +27,7 @@ import dataclasses
 import statistics
 import time
 from collections.abc import Iterator
+from unittest import mock
 
 import mujoco
 import numpy as np
@@ -55,30 +57,30 @@ def step_cost_us(p: HopperParams, steps: int, repeats: int = 3) -> float:
     return statistics.median(out)
 
 
-def _userdata(spec: mujoco.MjSpec, hfield: mujoco.MjsHField, data: np.ndarray) -> None:
-    """The previous way: the elevations as userdata, from a Python list."""
-    hfield.nrow, hfield.ncol = data.shape
-    hfield.userdata = np.asarray(data, np.float32).ravel().tolist()
+def _userdata(spec: mujoco.MjSpec, hfield: mujoco.MjsHField, blob: bytes) -> None:
+    """The previous way: the elevations of an hfield file as userdata, from a Python list."""
+    hfield.nrow, hfield.ncol = (int(v) for v in np.frombuffer(blob, dtype=np.int32, count=2))
+    hfield.userdata = np.frombuffer(blob, dtype=np.float32, offset=8).tolist()
 
 
 @contextlib.contextmanager
 def previous_path() -> Iterator[None]:
-    """Build models the previous way for the block (userdata lists, full trial compiles,
-    no kept envelope)."""
-    saved = hbed.set_hfield_data, hbed.stand_in_hfields, hm.contact_elevation
+    """Build models the previous way for the block (userdata lists of elevations normalised
+    anew, full trial compiles, no kept envelope)."""
     original_contact = hm.contact_elevation
 
     def fresh_envelope(p: HopperParams, layers: hbed.BedLayers) -> np.ndarray | None:
         layers.envelopes.clear()
         return original_contact(p, layers)
 
-    hbed.set_hfield_data = _userdata
-    hbed.stand_in_hfields = lambda spec: contextlib.nullcontext()
-    hm.contact_elevation = fresh_envelope  # the builder's own name for it
-    try:
+    patches = ((hbed, "hfield_file", hbed.make_hfield_file),  # not kept with the bed
+               (hbed, "attach_hfield_file", _userdata),
+               (hbed, "stand_in_hfields", lambda spec: contextlib.nullcontext()),
+               (hm, "contact_elevation", fresh_envelope))  # the builder's own name for it
+    with contextlib.ExitStack() as stack:
+        for obj, name, value in patches:
+            stack.enter_context(mock.patch.object(obj, name, value))
         yield
-    finally:
-        hbed.set_hfield_data, hbed.stand_in_hfields, hm.contact_elevation = saved
 
 
 def _build_s(p: HopperParams, *, cold: bool, old: bool) -> float:

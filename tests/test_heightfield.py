@@ -13,7 +13,7 @@ import pytest
 from hopper_core import paper
 from hopper_core.suction import suction_cutoff
 from hopper_mj.engine.runner import run
-from hopper_mj.physics import aero, compliance, native
+from hopper_mj.physics import aero, callback, compliance, native
 from hopper_mj.physics import bed as hbed
 from hopper_mj.physics import model as hm
 from hopper_mj.physics.params import HopperParams
@@ -202,10 +202,28 @@ def test_suction_sees_the_grains_below_each_patch():
     assert 0 < f[2].sum() < 0.9 * fp[2].sum()  # less suction on the grains
 
 
-def _userdata_path(spec, hfield, data):
+def _userdata_path(spec, hfield, blob):
     """The previous way of handing MjSpec an hfield: its userdata, from a Python list."""
-    hfield.nrow, hfield.ncol = data.shape
-    hfield.userdata = np.asarray(data, np.float32).ravel().tolist()
+    hfield.nrow, hfield.ncol = (int(v) for v in np.frombuffer(blob, dtype=np.int32, count=2))
+    hfield.userdata = np.frombuffer(blob, dtype=np.float32, offset=8).tolist()
+
+
+def _mjb(m: mujoco.MjModel) -> bytes:
+    """The binary model (MJB) of ``m``: all of it, sizes, options, names and arrays."""
+    buf = np.zeros(mujoco.mj_sizeModel(m), np.uint8)
+    mujoco.mj_saveModel(m, None, buf)
+    return buf.tobytes()
+
+
+def _assert_same_arrays(a: mujoco.MjModel, b: mujoco.MjModel, *, but: tuple[str, ...] = ()
+                        ) -> None:
+    """Every array of MjModel but ``but`` equal in dtype, shape and bytes."""
+    names = [n for n in dir(mujoco.MjModel) if not n.startswith("_") and n not in but
+             and isinstance(getattr(a, n), np.ndarray)]
+    assert len(names) > 300 and "hfield_data" in names and "geom_aabb" in names
+    for name in names:
+        x, y = getattr(a, name), getattr(b, name)
+        assert x.dtype == y.dtype and x.shape == y.shape and x.tobytes() == y.tobytes(), name
 
 
 @pytest.mark.parametrize("kw", [dict(substrate="poppy"), dict(substrate="millet",
@@ -214,25 +232,73 @@ def _userdata_path(spec, hfield, data):
 def test_hfields_from_memory_files_equal_the_userdata_path_bit_for_bit(kw, monkeypatch):
     """The elevations reach MuJoCo as in-memory hfield files (spec.assets, MuJoCo's custom
     binary format) and the trial compiles see 2 x 2 stand-ins; the compiled model is the
-    one the userdata list and full trial compiles gave, to the bit (hfields, the suction's
-    numeric, the start keyframe); a flat (glass) bed too. MJCF text carries the elevations
-    and loads in plain MuJoCo."""
+    one the userdata list and full trial compiles gave, to the bit (every array: hfields,
+    the suction's numeric, the start keyframe; but the files' names in the model's paths);
+    a flat (glass) bed too. MJCF text carries the elevations and loads in plain MuJoCo."""
     p = HopperParams(**kw, **SHORT)
     new = hm.build_model(p)
     with monkeypatch.context() as mp:
-        mp.setattr(hbed, "set_hfield_data", _userdata_path)
+        mp.setattr(hbed, "attach_hfield_file", _userdata_path)
         mp.setattr(hbed, "stand_in_hfields", lambda spec: contextlib.nullcontext())
         old = hm.build_model(p)
     assert new.nhfield == old.nhfield >= 2  # grains, envelope (and the slope's shape)
-    for name in ("hfield_nrow", "hfield_ncol", "hfield_adr", "hfield_size", "hfield_data",
-                 "geom_pos", "geom_size", "numeric_data", "key_qpos", "key_qvel", "key_act"):
-        a, b = np.asarray(getattr(new, name)), np.asarray(getattr(old, name))
-        assert a.dtype == b.dtype and a.shape == b.shape, name
-        assert a.tobytes() == b.tobytes(), name
+    _assert_same_arrays(new, old, but=("hfield_pathadr",))  # a file's name, or none
     assert new.nhfielddata == int(np.sum(new.hfield_nrow * new.hfield_ncol))
     text = mujoco.MjModel.from_xml_string(hm.to_xml(p, suction_plugin=False))
     assert np.array_equal(text.hfield_nrow, new.hfield_nrow)
     assert np.abs(np.asarray(text.hfield_data) - np.asarray(new.hfield_data)).max() < 1e-5
+
+
+def _qpos_run(model: mujoco.MjModel, steps: int = 2000) -> np.ndarray:
+    """qpos after each of ``steps`` mj_step from the start keyframe (native callback)."""
+    d = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, d, 0)
+    out = np.empty((steps, model.nq))
+    with callback.installed(model, native=True):
+        for k in range(steps):
+            mujoco.mj_step(model, d)
+            out[k] = d.qpos
+    return out
+
+
+def test_kept_hfield_files_and_vfs_compile_the_plain_model_bit_for_bit():
+    """build_model's compile (hfield files kept with the bed, mounted once in a kept MjVfs:
+    hbed.compile_spec) gives the model of a plain ``spec.compile()`` of freshly normalised
+    files, to the bit (every array, the binary model, 2000 steps of qpos), for the build that
+    mounts the files, the next point of a sweep on that bed (the VFS reused) and another
+    bed after it (same file names, new data); the spec keeps its assets."""
+    p = HopperParams(substrate="poppy", bed_slope_deg=4.0, **SHORT)  # three hfields
+    points = (p, dataclasses.replace(p, voltage_v=3.0), dataclasses.replace(p, bed_seed=7))
+    for q in points:
+        spec = hm.build_spec(q)
+        assets = dict(spec.assets)
+        kept = hbed.compile_spec(spec)
+        assert spec.assets == assets and all(spec.assets[k] is v for k, v in assets.items())
+        with pytest.MonkeyPatch.context() as mp:
+            mp.setattr(hbed, "hfield_file", hbed.make_hfield_file)  # normalised anew
+            plain = hm.build_spec(q).compile()
+        _assert_same_arrays(kept, plain)
+        assert _mjb(kept) == _mjb(plain)
+        assert np.array_equal(_qpos_run(kept), _qpos_run(plain))
+    assert len(hbed._kept_vfs) == 1  # the last bed's files only
+
+
+def test_hfield_files_are_kept_with_read_only_elevations_only():
+    """A read-only elevation (the cached bed layers') keeps its hfield file while it lives;
+    a writable one is normalised anew each time."""
+    layers = hbed.bed_layers(HopperParams(substrate="millet", **SHORT))
+    kept = hbed.hfield_file(layers.elevation)
+    assert hbed.hfield_file(layers.elevation) is kept
+    assert kept == hbed.make_hfield_file(layers.elevation)
+    writable = layers.elevation.copy()
+    assert hbed.hfield_file(writable) is not hbed.hfield_file(writable)
+    gone = layers.elevation.copy()
+    gone.setflags(write=False)
+    hbed.hfield_file(gone)
+    key = id(gone)
+    assert key in hbed._hfield_files
+    del gone
+    assert key not in hbed._hfield_files
 
 
 @pytest.mark.parametrize("slope_deg", [-20.0, 30.0])

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+import weakref
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -369,27 +370,108 @@ def shape_layer(p: HopperParams) -> tuple[Grid, np.ndarray] | None:
 HFIELD_FILE_SUFFIX = ".hfield.bin"  # the in-memory hfield files (MuJoCo's custom format)
 
 
-def set_hfield_data(spec: mujoco.MjSpec, hfield: mujoco.MjsHField, data: np.ndarray) -> None:
-    """Give ``hfield`` the elevations ``data`` (nrow, ncol; normalised to [0, 1], row 0 at
-    y_min) as MuJoCo's custom binary hfield file (int32 nrow, int32 ncol, float32 data) in
-    ``spec.assets``, which the compiler reads from memory: the array's bytes, where
-    ``hfield.userdata`` takes a Python sequence element by element (0.2 s per 4.6 M
-    samples; the same float32 in the model, tested bit for bit). ``nrow``/``ncol`` come
-    from the file. :func:`embed_hfield_data` turns it back into userdata for MJCF text."""
-    nrow, ncol = data.shape
+def hfield_blob(data: np.ndarray) -> bytes:
+    """MuJoCo's custom binary hfield file of ``data`` (nrow, ncol; normalised to [0, 1], row 0
+    at y_min): int32 nrow, int32 ncol, float32 data. Immutable bytes, so that one file can be
+    shared by the specs of a sweep (:func:`hfield_file`) and mounted in an MjVfs as it is."""
+    buf = np.empty(2 + data.size, dtype=np.float32)
+    buf[:2].view(np.int32)[:] = data.shape
+    buf[2:].reshape(data.shape)[...] = data  # the float32 rounding of the array
+    return buf.tobytes()
+
+
+def attach_hfield_file(spec: mujoco.MjSpec, hfield: mujoco.MjsHField, blob: bytes) -> None:
+    """Make ``blob`` (:func:`hfield_blob`) the in-memory file of ``hfield`` in
+    ``spec.assets``, which the compiler reads from memory; ``nrow``/``ncol`` come from the
+    file."""
     name = hfield.name + HFIELD_FILE_SUFFIX
     hfield.file = name
     hfield.nrow = hfield.ncol = 0
-    blob = bytearray(8 + 4 * data.size)  # written in place: one pass, no further copies
-    np.frombuffer(blob, dtype=np.int32, count=2)[:] = nrow, ncol
-    np.frombuffer(blob, dtype=np.float32, offset=8).reshape(nrow, ncol)[...] = data
     spec.assets = {**spec.assets, name: blob}
+
+
+def set_hfield_data(spec: mujoco.MjSpec, hfield: mujoco.MjsHField, data: np.ndarray) -> None:
+    """Give ``hfield`` the elevations ``data`` (nrow, ncol; normalised to [0, 1], row 0 at
+    y_min) as an in-memory hfield file (:func:`attach_hfield_file`): the array's bytes,
+    where ``hfield.userdata`` takes a Python sequence element by element (0.2 s per 4.6 M
+    samples; the same float32 in the model, tested bit for bit). :func:`embed_hfield_data`
+    turns it back into userdata for MJCF text."""
+    attach_hfield_file(spec, hfield, hfield_blob(data))
+
+
+@dataclass(frozen=True)
+class HFieldFile:
+    """An elevation as MuJoCo stores it: its lowest point ``lo_m`` and range ``span_m`` (m;
+    0 if flat) and ``blob``, the hfield file of the elevation normalised to [0, 1]."""
+
+    lo_m: float
+    span_m: float
+    blob: bytes
+
+
+def make_hfield_file(elev: np.ndarray) -> HFieldFile:
+    """The :class:`HFieldFile` of ``elev`` (m)."""
+    lo, hi = float(elev.min()), float(elev.max())
+    span = hi - lo
+    norm = (elev - lo) / span if span > 0 else np.zeros_like(elev)
+    return HFieldFile(lo, span, hfield_blob(norm))
+
+
+_hfield_files: dict[int, HFieldFile] = {}  # by id of a read-only elevation, while it lives
+
+
+def hfield_file(elev: np.ndarray) -> HFieldFile:
+    """:func:`make_hfield_file` of ``elev`` (m), kept while ``elev`` lives if it is read-only
+    and owns its data (the cached bed layers' elevation and envelope, which never change: a
+    sweep's builds share the files and, through :func:`compile_spec`, MuJoCo's copy)."""
+    key = id(elev)
+    if key not in _hfield_files:
+        made = make_hfield_file(elev)
+        if elev.flags.writeable or elev.base is not None:
+            return made
+        _hfield_files[key] = made
+        weakref.finalize(elev, _hfield_files.pop, key, None)
+    return _hfield_files[key]
+
+
+_kept_vfs: dict[tuple[tuple[str, int], ...], tuple[dict[str, bytes], mujoco.MjVfs]] = {}
+
+
+def _mounted(files: dict[str, bytes]) -> mujoco.MjVfs:
+    """An MjVfs holding (a copy of) each of ``files`` under its name."""
+    vfs = mujoco.MjVfs()
+    for name, blob in files.items():
+        vfs[name] = blob
+    return vfs
+
+
+def compile_spec(spec: mujoco.MjSpec) -> mujoco.MjModel:
+    """``spec.compile()``, bit for bit, with ``spec.assets`` (if all bytes) mounted in an MjVfs
+    kept for the next compile of the same file objects. From ``spec.assets`` MuJoCo copies
+    every file twice and hashes it byte by byte on each compile (0.2 s of 0.3 s for
+    cornmeal's two 35 MB hfields); a kept VFS is copied and hashed once. Only the last
+    set of files is kept (with MuJoCo's copy: 70 MB for cornmeal); the spec's assets are
+    restored after the compile."""
+    files = dict(spec.assets)
+    if not files or not all(isinstance(b, bytes) for b in files.values()):
+        return spec.compile()
+    key = tuple(sorted((name, id(blob)) for name, blob in files.items()))
+    entry = _kept_vfs.get(key)
+    if entry is None:
+        entry = files, _mounted(files)  # the files held: their ids stay theirs
+        _kept_vfs.clear()
+        _kept_vfs[key] = entry
+    spec.assets.clear()  # MuJoCo takes a VFS or assets, not both
+    try:
+        return spec.compile(entry[1])
+    finally:
+        spec.assets.update(files)
 
 
 @contextlib.contextmanager
 def stand_in_hfields(spec: mujoco.MjSpec) -> Iterator[None]:
     """Compile ``spec`` in the block with 2 x 2 stand-ins for the elevations
-    :func:`set_hfield_data` gave it (restored after): for the builder's trial compiles,
+    :func:`attach_hfield_file` gave it (restored after): for the builder's trial compiles,
     which read ids and settle the start in free space and need no bed surface; each
     full copy of a poppy bed's two hfields costs the compiler ~0.1 s."""
     assets = dict(spec.assets)  # a copy: the setter refills the spec's own dict
@@ -403,8 +485,8 @@ def stand_in_hfields(spec: mujoco.MjSpec) -> Iterator[None]:
 
 def hfield_data(spec: mujoco.MjSpec, hfield: mujoco.MjsHField) -> np.ndarray | None:
     """The (nrow, ncol) float32 elevations ``hfield`` carries in ``spec`` (its in-memory
-    file from :func:`set_hfield_data`, else its userdata), None if neither (a file on
-    disk, or an hfield MuJoCo fills with zeros)."""
+    file from :func:`attach_hfield_file`, read-only, else its userdata), None if neither (a
+    file on disk, or an hfield MuJoCo fills with zeros)."""
     blob = spec.assets.get(hfield.file) if hfield.file else None
     if blob is not None:
         nrow, ncol = (int(v) for v in np.frombuffer(blob, dtype=np.int32, count=2))
@@ -415,7 +497,7 @@ def hfield_data(spec: mujoco.MjSpec, hfield: mujoco.MjsHField) -> np.ndarray | N
 
 
 def embed_hfield_data(spec: mujoco.MjSpec) -> None:
-    """Move the elevations of every hfield :func:`set_hfield_data` gave an in-memory file
+    """Move the elevations of every hfield :func:`attach_hfield_file` gave an in-memory file
     into its ``userdata`` (for :meth:`mujoco.MjSpec.to_xml`: MJCF text that carries them)."""
     assets = dict(spec.assets)
     for hf in spec.hfields:
@@ -465,16 +547,14 @@ def add_bed(spec: mujoco.MjSpec, *, kind: str, substrate: str, mu: float,
         raise ValueError("a heightfield bed needs its grid and elevation")
 
     def add(name: str, hfield: str, grid: Grid, elev: np.ndarray, **kw: Any) -> mujoco.MjsGeom:
-        lo, hi = float(elev.min()), float(elev.max())
-        span = hi - lo
-        norm = (elev - lo) / span if span > 0 else np.zeros_like(elev)
+        f = hfield_file(elev)
         hf = spec.add_hfield(name=hfield, size=[0.5 * grid.length_m, 0.5 * grid.width_m,
-                                                span if span > 0 else FLAT_ELEVATION_M,
+                                                f.span_m if f.span_m > 0 else FLAT_ELEVATION_M,
                                                 HFIELD_BASE_M])
-        set_hfield_data(spec, hf, norm)
+        attach_hfield_file(spec, hf, f.blob)
         cx, cy = grid.x0_m + 0.5 * grid.length_m, grid.y0_m + 0.5 * grid.width_m
         return spec.worldbody.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_HFIELD,
-                                       hfieldname=hfield, pos=[cx, cy, lo + height_m], **kw)
+                                       hfieldname=hfield, pos=[cx, cy, f.lo_m + height_m], **kw)
 
     if shape is not None:
         add(SHAPE_GEOM, SHAPE_HFIELD, *shape, group=SHAPE_GROUP, contype=0, conaffinity=0,

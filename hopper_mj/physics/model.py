@@ -493,7 +493,7 @@ def build_model(params: HopperParams | None = None, *, scene: bool = True,
     if params is not None and kwargs:
         raise ValueError("give either params or keyword parameters, not both")
     p = params if params is not None else HopperParams(**kwargs)
-    model = build_spec(p, scene=scene).compile()
+    model = hbed.compile_spec(build_spec(p, scene=scene))  # a sweep's bed is mounted once
     check_suction_stability(p, model)
     return model
 
