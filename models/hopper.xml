@@ -1,7 +1,7 @@
 <mujoco model="hopper">
   <compiler angle="radian"/>
 
-  <option timestep="2.8e-05" impratio="10" gravity="0 0 -9.8" integrator="RK4" cone="elliptic">
+  <option timestep="4e-05" impratio="10" gravity="0 0 -9.8" integrator="RK4" cone="elliptic">
     <flag warmstart="disable"/>
   </option>
 
@@ -52,6 +52,6 @@
   </custom>
 
   <keyframe>
-    <key name="start" qvel="-0.401444 1.27074e-06 0 0.000193093 -20.6304 -0.281906 1790.71" act="35.8142" ctrl="1790.71"/>
+    <key name="start" qvel="-0.402197 4.65246e-07 0 7.06953e-05 -20.5159 -0.280331 1790.71" act="35.8142" ctrl="1790.71"/>
   </keyframe>
 </mujoco>

@@ -16,7 +16,7 @@ pytestmark = pytest.mark.slow
 
 @pytest.mark.parametrize("joint", ["free", "planar"])
 def test_free_space_momentum_is_conserved_for_two_seconds(joint):
-    """No bed, no gravity, the rotor at 285 Hz for 2 s (~71 000 RK4 steps of 2.8e-5 s): the
+    """No bed, no gravity, the rotor at 285 Hz for 2 s (~50 000 RK4 steps of 4e-5 s): the
     centre of mass does not accelerate (semi-implicit Euler drifted by 0.2 m/s^2 here), the
     rotor holds its phase and the platform does not spin up."""
     p = HopperParams(joint=joint, gravity_m_s2=0.0, aero=False)

@@ -53,7 +53,8 @@ SHEAR_WAVE_SPEED_RANGE_M_S = (4.0, 40.0)
 MUJOCO_IMPEDANCE = 0.9  # d = solimp dmin at depths << solimp width (1 mm): MuJoCo's default
 MUJOCO_IMPEDANCE_MAX = 0.95  # solimp dmax, MuJoCo's default
 SOLID_TIMECONST_S = 1.0e-4
-"""Solid plates: the foam on glass is stiffer than this; 5 timesteps of 2e-5 s (numerical)."""
+"""Solid plates: the foam on glass is stiffer than this; numerical (between the bed's default
+and stiff end, where docs/convergence.md checks the timestep rule)."""
 SOLID_DAMPRATIO = 2.0  # solid plates: no bounce (DESIGN.md: dampratio >= 1.5-2 gives none)
 
 

@@ -53,7 +53,7 @@ CONTACT_SPHERE_MAX_RADIUS_M = 1.0e-3
 CONTACT_SPHERE_RADIUS_GRAINS = 0.5  # default sphere radius, in grain diameters
 
 DEFAULT_VOLTAGE_V = 5.5  # the paper's fastest case, 285 Hz (Sec. 2)
-MIN_STEPS_PER_TIMECONST = 5  # timesteps per contact time constant (docs/mujoco_model.md)
+MIN_STEPS_PER_TIMECONST = 3.5  # timesteps per contact time constant (docs/convergence.md)
 MIN_STEPS_PER_PERIOD = 30  # timesteps per motor period (docs/mujoco_model.md)
 DEFAULT_MAX_TIMESTEP_S = 4.0e-5  # the default timestep's cap (docs/mujoco_model.md)
 
