@@ -62,7 +62,7 @@ def verdicts(rows: list[dict[str, Any]]) -> list[bool]:
     def key(r: dict[str, Any]) -> tuple[str, float]:
         return r["joint"], r["timeconst_s"]
 
-    ref = {}
+    ref: dict[tuple[str, float], dict[str, Any]] = {}
     for r in rows:
         if key(r) not in ref or r["dt_s"] < ref[key(r)]["dt_s"]:
             ref[key(r)] = r
