@@ -1,0 +1,155 @@
+"""Does the air's inertia in the gap make the regular gallop? (issue 12: a trial, not the model)
+
+    .venv/bin/python benchmarks/air_inertia_trial.py [--duration-s 2] [--out FILE.md]
+
+docs/validation_reading.md named the inertia of the air squeezed out of and drawn into the
+gap as the best candidate for what the model lacks for O2 (the paper's once-a-period gallop
+at 5.5 V on every bed): its unsteady Reynolds number rho omega g^2 / mu is ~11 at g = A.
+This trial adds it to the default model as lubrication theory's added mass, without viscosity
+(the suction law already carries the viscous squeeze film): for a rigid L x W plate at gap g,
+del^2 p = rho g''/g with p = 0 at the edges gives a heave mass m_a = kappa_z rho L^2 W^2 / g
+and, for tilt, a rotational inertia I_a = kappa_t rho L^3 W^3 / g, where kappa_z and kappa_t
+are the unit square's Poisson integrals (computed below; kappa_z = 0.0351 is a quarter of
+the square's torsion constant 0.1406, Timoshenko & Goodier, Theory of Elasticity, Sec. 109).
+The air's kinetic energy T = (m_a vz^2 + I_a (wx^2 + wy^2)) / 2 then adds, by Lagrange's
+equations (g' = vz for a flat base), the masses to the mass matrix and the forces
+(m_a vz^2 - I_a w^2) / (2 g) on z and (I_a / g) vz w on the tilt rates (Kirchhoff's
+potential-flow form; with viscosity the coefficients change by order one: Kuzma, Appl. Sci.
+Res. 18, 15 (1967)).
+
+In MuJoCo: the masses as the armature of the free joint's z, roll and pitch dofs, reset
+before every step from the base centre's gap (so lagged by one step, implicit in the step),
+the velocity terms as qfrc_applied. The gap is floored at g_0 (the base resting on the
+grains still leaves air between them; its value is unknown, so it is scanned), and the
+strength is scanned around the estimate. Free joint, seed 0, the default bed. Prints, per
+case, the speed, the longest run of one-period lift-offs and its highest hop (O2 asks >= 10
+periods within 2 A), the longest period-doubled run (O4 on cornmeal at 3 V), the visible hops
+per period and the tilt amplitude. Events from the bed contact's presence (``data.ncon``),
+so the baseline's runs can differ by a period from the scorecard's recorder.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+from typing import Any
+
+import mujoco
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spl
+
+import hopper_mj
+from hopper_core.metrics import gait_stretches
+from hopper_mj.engine.trajectory import TRANSIENT_TAU
+from hopper_mj.io import atomic_write_bytes
+from hopper_mj.physics.params import HopperParams
+
+AIR_DENSITY_KG_M3 = 1.2
+DOF_Z, DOF_ROLL, DOF_PITCH = 2, 3, 4  # the free joint's world z and body-frame x, y rates
+CASES: tuple[tuple[str, float, float, float], ...] = (
+    # (substrate, voltage_v, strength against the estimate, gap floor g_0 in A)
+    ("poppy", 5.5, 0.0, 0.5), ("poppy", 5.5, 0.5, 0.5), ("poppy", 5.5, 1.0, 0.5),
+    ("poppy", 5.5, 2.0, 0.5), ("poppy", 5.5, 1.0, 0.25), ("poppy", 5.5, 1.0, 1.0),
+    ("millet", 5.5, 0.0, 0.5), ("millet", 5.5, 1.0, 0.5), ("millet", 5.5, 2.0, 0.5),
+    ("cornmeal", 3.0, 0.0, 0.5), ("cornmeal", 3.0, 1.0, 0.5))
+
+
+def square_integrals(n: int = 120) -> tuple[float, float]:
+    """(kappa_z, kappa_t): -int phi and -int x psi over the unit square centred on 0, with
+    del^2 phi = 1 and del^2 psi = x, both 0 on the edges (finite differences, n x n cells)."""
+    dx = 1.0 / n
+    x = (np.arange(n) + 0.5) * dx - 0.5
+    d2 = sp.diags([np.ones(n - 1), -2.0 * np.ones(n), np.ones(n - 1)], [-1, 0, 1]).tolil()
+    d2[0, 0] = d2[n - 1, n - 1] = -3.0  # the wall half a cell out: ghost = -inside
+    d2 = d2.tocsr() / dx**2
+    eye = sp.identity(n)
+    lap = (sp.kron(d2, eye) + sp.kron(eye, d2)).tocsc()
+    xx = np.repeat(x, n)  # first index is x
+    phi = spl.spsolve(lap, np.ones(n * n))
+    psi = spl.spsolve(lap, xx)
+    return float(-phi.sum() * dx**2), float(-(psi * xx).sum() * dx**2)
+
+
+def run_case(substrate: str, voltage_v: float, strength: float, floor_a: float, *,
+             duration_s: float, kappa: tuple[float, float], seed: int = 0) -> dict[str, Any]:
+    """One 3D run with the added masses (strength 0: the default model), measured."""
+    p = HopperParams(substrate=substrate, voltage_v=voltage_v)
+    hop = hopper_mj.Hopper(p, seed=seed)
+    m, d = hop.model, hop.data
+    a, lx, wy = p.amplitude_m, p.platform_length_m, p.platform_width_m
+    kz = strength * kappa[0] * AIR_DENSITY_KG_M3 * lx**2 * wy**2  # m_a = kz / g
+    kt = strength * kappa[1] * AIR_DENSITY_KG_M3 * lx**3 * wy**3  # I_a = kt / g
+    armature = m.dof_armature.copy()
+    n = int(round(duration_s / m.opt.timestep))
+    omega = p.omega_rad_s
+    tau, gap_a, x_m, pitch = (np.empty(n) for _ in range(4))
+    contact = np.empty(n, dtype=bool)
+    with hop.suction():
+        for i in range(n):
+            gap = hop.gap_m
+            g = max(gap, 0.0) + floor_a * a
+            m.dof_armature[DOF_Z] = armature[DOF_Z] + kz / g
+            m.dof_armature[DOF_ROLL] = armature[DOF_ROLL] + kt / g
+            m.dof_armature[DOF_PITCH] = armature[DOF_PITCH] + kt / g
+            f = d.qfrc_applied
+            f[:] = 0.0
+            if gap > 0.0:  # the velocity forces, where the masses vary (above the floor)
+                vz, wx, wyr = d.qvel[DOF_Z], d.qvel[DOF_ROLL], d.qvel[DOF_PITCH]
+                f[DOF_Z] = 0.5 * (kz * vz**2 - kt * (wx**2 + wyr**2)) / g**2
+                f[DOF_ROLL] = kt * vz * wx / g**2
+                f[DOF_PITCH] = kt * vz * wyr / g**2
+            mujoco.mj_step(m, d)
+            tau[i], gap_a[i], x_m[i] = omega * d.time, gap / a, d.qpos[0]
+            pitch[i], contact[i] = hop.pitch_rad, d.ncon > 0
+    takeoffs = tau[1:][contact[:-1] & ~contact[1:]]
+    touchdowns = tau[1:][~contact[:-1] & contact[1:]]
+    st = gait_stretches(tau, np.maximum(gap_a, 0.0), takeoffs, touchdowns)
+    late = tau > TRANSIENT_TAU
+    return {"substrate": substrate, "voltage_v": voltage_v, "strength": strength,
+            "floor_a": floor_a, "added_mass_at_a": kz / a / p.mass_kg if kz else 0.0,
+            "speed_cm_s": 100.0 * float(np.polyfit(tau[late] / omega, x_m[late], 1)[0]),
+            **st, "tilt_deg": math.degrees(math.sqrt(2.0 * np.mean(pitch[late] ** 2)))}
+
+
+def markdown(rows: list[dict[str, Any]], kappa: tuple[float, float], duration_s: float,
+             command: str) -> str:
+    head = (f"# The air's inertia in the gap: a trial\n\nGenerated by `{command}` "
+            "(method in its docstring); the reading is in docs/validation_reading.md.\n\n"
+            f"kappa_z = {kappa[0]:.4f}, kappa_t = {kappa[1]:.3g}; {duration_s:g} s, free joint, "
+            "seed 0, the default bed. Strength 0 is the default model. m_a(A) / M: the heave "
+            "mass at a gap of one A, against the mechanism's mass.\n\n"
+            "| bed | V | strength | g_0 (A) | m_a(A) / M | speed (cm/s) | one-period run "
+            "(periods) | its highest hop (A) | two-period run | hops per period | tilt (deg) |\n"
+            + "|---" * 11 + "|\n")
+    lines = [
+        f"| {r['substrate']} | {r['voltage_v']:g} | {r['strength']:g} | {r['floor_a']:g} | "
+        f"{r['added_mass_at_a']:.2f} | {r['speed_cm_s']:.1f} | {r['period1_periods']} | "
+        f"{r['period1_max_apex_a']:.2f} | {r['period2_periods']} | {r['hops_per_period']:.2f} | "
+        f"{r['tilt_deg']:.2f} |" for r in rows]
+    return head + "\n".join(lines) + "\n"
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--duration-s", type=float, default=2.0)
+    ap.add_argument("--out", help="also write the table to this Markdown file")
+    args = ap.parse_args(argv)
+    kappa = square_integrals()
+    rows = []
+    for case in CASES:
+        t0 = time.perf_counter()
+        rows.append(run_case(*case, duration_s=args.duration_s, kappa=kappa))
+        print(f"  {case}: {rows[-1]['period1_periods']} one-period, "
+              f"{time.perf_counter() - t0:.1f} s", flush=True)
+    command = "python benchmarks/air_inertia_trial.py" + (f" --out {args.out}" if args.out
+                                                          else "")
+    text = markdown(rows, kappa, args.duration_s, command)
+    print(text)
+    if args.out:
+        atomic_write_bytes(args.out, text.encode())
+
+
+if __name__ == "__main__":
+    main()
