@@ -5,7 +5,8 @@ poppy seeds at 5.5 V for every (joint, timestep, solref timeconst) of :data:`CAS
 several seeds (the free platform is chaotic: compare statistics, not single runs), and
 prints a Markdown table: speed (mean +- sd over seeds), median and max hop height, the most
 common touchdown interval, pitch RMS, max penetration of the base centre, max rotor phase
-error and wall time. docs/mujoco_model.md quotes its output.
+error, wall time and whether the row agrees with the smallest timestep of its joint and bed
+(:func:`agrees`). docs/mujoco_model.md quotes its output.
 """
 
 from __future__ import annotations
