@@ -47,6 +47,7 @@ from hopper_mj.io import atomic_write_bytes
 from hopper_mj.physics.params import HopperParams
 
 AIR_DENSITY_KG_M3 = 1.2
+MIN_DURATION_S = 0.1  # a few tens of periods after the 10-period transient
 DOF_Z, DOF_ROLL, DOF_PITCH = 2, 3, 4  # the free joint's world z and body-frame x, y rates
 CASES: tuple[tuple[str, float, float, float], ...] = (
     # (substrate, voltage_v, strength against the estimate, gap floor g_0 in A)
@@ -136,6 +137,9 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--duration-s", type=float, default=2.0)
     ap.add_argument("--out", help="also write the table to this Markdown file")
     args = ap.parse_args(argv)
+    if not args.duration_s > MIN_DURATION_S:
+        ap.error(f"--duration-s {args.duration_s:g}: give a duration above {MIN_DURATION_S:g} s "
+                 "(the gait is measured after a 10-period transient)")
     kappa = square_integrals()
     rows = []
     for case in CASES:
