@@ -10,6 +10,8 @@ import sys
 import numpy as np
 import pytest
 
+import hopper_mj
+from hopper_core import estimates
 from hopper_core.metrics import TWO_PI, gait_stretches, longest_run
 from hopper_mj.experiments import validation as V
 
@@ -146,3 +148,40 @@ def test_bed_scan_relaxation_time_is_lysmers_and_scales_as_one_over_v_s():
     assert L.relaxation_periods(p) == pytest.approx(want, rel=1e-12)
     q = V.HopperParams(bed_shear_wave_speed_m_s=10.0)
     assert L.relaxation_periods(q) == pytest.approx(0.5 * want, rel=1e-12)
+
+
+def test_motor_scan_verdicts_apply_the_scorecards_criteria():
+    """The DC-motor scan judges each stall torque by the suction scan's 3 V criteria, with
+    the constant drive's reach A Gamma / 2 for O10."""
+    from hopper_mj.experiments import gait_scans as L
+
+    reach = V.LONG_JUMP_FRACTION * estimates.max_hop_height_a(
+        V.HopperParams(voltage_v=L.VOLTAGE_V).gamma)
+    res = {}
+    for t in L.STALL_TORQUES_N_M:
+        for b in V.GRANULAR:
+            res[f"{b}_dc{t:g}"] = {"3d": _fake(10.0, gamma=30.0, tilt_amplitude_deg=0.2,
+                                               period1_periods=100, period1_max_apex_a=1.0,
+                                               frequency_hz=160.0)}
+    first, last = L.STALL_TORQUES_N_M[0], L.STALL_TORQUES_N_M[-1]
+    res[f"cornmeal_dc{first:g}"]["3d"]["period2_periods"] = 10    # O4 just met
+    res[f"millet_dc{first:g}"]["3d"]["apex_max_a"] = reach        # O10 just met
+    res[f"poppy_dc{last:g}"]["3d"]["apex_max_a"] = reach * 0.99   # O10 just missed
+    res[f"millet_dc{last:g}"]["3d"]["tilt_amplitude_deg"] = 1.0   # O5 (3 V) missed
+    v = L.motor_verdicts(res)
+    assert v[first] == {"O2 (3 V)": True, "O4": True, "O10": True, "O5 (3 V)": True}
+    assert v[last] == {"O2 (3 V)": True, "O4": False, "O10": False, "O5 (3 V)": False}
+    text = L.motor_markdown(res)
+    assert f"all of them at once: {first:g}." in text and "| 160.0 |" in text
+
+
+def test_dc_motor_slows_under_the_beds_load_and_stiffens_toward_the_constant_drive():
+    """torque = stall (1 - rate / omega): on the bed the motor runs below its free frequency,
+    by less the stronger it is, and a motor 30 x the default is within 1 % of it."""
+    f0 = V.HopperParams(voltage_v=3.0).resolved_frequency_hz
+    runs = [hopper_mj.simulate(substrate="cornmeal", voltage_v=3.0, drive="dc",
+                               stall_torque_n_m=t, duration_s=0.3, seed=0)
+            for t in (1e-4, 1e-3, 1e-2)]
+    f = [r.metrics()["frequency_hz"] for r in runs]
+    assert f[0] < f[1] < f[2] < f0
+    assert f[2] > 0.99 * f0 and f[0] < 0.95 * f0

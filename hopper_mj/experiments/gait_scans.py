@@ -1,5 +1,5 @@
 """What the gait rows need: O2 at 5.5 V across the bed's stiffness, and the 3 V rows
-against the suction's strength.
+against the suction's strength and with a DC motor.
 
 At 5.5 V on poppy seeds and millet the free platform keeps one touchdown a period only on a
 soft bed. :func:`bed_stiffness_scan` reruns both across the bed's shear-wave speed V_s and
@@ -14,6 +14,10 @@ alpha_z times each of :data:`SUCTION_SCALES` (h follows, as the film's share of 
 law), 3D and 2D; :func:`suction_markdown` tabulates the runs and says at which scales each 3 V
 criterion holds, with the criteria of docs/validation.md. It measures what the law would
 have to give; neither scan is a fit (the default model keeps its V_s and scale 1).
+
+The paper's model holds the motor at its frequency. :func:`motor_scan` reruns the three 3 V
+runs with a DC motor instead, whose speed gives way under the load, across
+:data:`STALL_TORQUES_N_M`; :func:`motor_markdown` tabulates them with the same criteria.
 """
 
 from __future__ import annotations
@@ -40,6 +44,9 @@ SHEAR_WAVE_SPEEDS_M_S = (3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 10.0, compliance.SHEAR_WA
 VOLTAGE_V = 3.0
 SUCTION_SCALES = (1.0, 0.5, 0.35, 0.25, 0.18, 0.125, 0.09)
 """alpha_z / the law's alpha_z, from the law down to the tenth at which the flat gait is gone."""
+STALL_TORQUES_N_M = (3e-5, 1e-4, 3e-4, 1e-3)
+"""The DC motor's stall torque, a decade below and half a decade above the default 3e-4 N m
+(an order-of-magnitude estimate for a 10 mm coin motor, models/README.md)."""
 
 
 def bed_stiffness_scan(*, duration_s: float = DURATION_S, progress: bool = True
@@ -103,21 +110,27 @@ def suction_scan(*, duration_s: float = DURATION_S, progress: bool = True
     return measure_all(specs, duration_s=duration_s, progress=progress, label="3 V scan")
 
 
+def _criteria_3v(runs: dict[str, dict[str, Any]], reach_a: float, model: str
+                 ) -> dict[str, bool]:
+    """Whether the 3 V criteria hold for one bed -> measurements set: O2 at 3 V (every bed's
+    one-period run >= 10 periods, its hops <= 2 A), O4 (cornmeal's two-period run >= 10
+    periods), O10 (the highest hop of the three >= half of ``reach_a`` = A Gamma / 2) and,
+    in 3D, O5 at 3 V (every tilt amplitude below 1 deg)."""
+    v = {"O2 (3 V)": all(o2_holds(m) for m in runs.values()),
+         "O4": runs["cornmeal"]["period2_periods"] >= STRETCH_PERIODS,
+         "O10": max(m["apex_max_a"] for m in runs.values()) >= LONG_JUMP_FRACTION * reach_a}
+    if model == "3d":
+        v["O5 (3 V)"] = all(m["tilt_amplitude_deg"] < VISIBLE_TILT_DEG for m in runs.values())
+    return v
+
+
 def verdicts(res: dict[str, dict[str, Any]], model: str) -> dict[float, dict[str, bool]]:
-    """Per scale, whether the 3 V criteria hold in ``model`` ("3d" or "2d"): O2 at 3 V (every
-    bed's one-period run >= 10 periods, its hops <= 2 A), O4 (cornmeal's two-period run >= 10
-    periods), O5 at 3 V (3D only: every tilt amplitude below 1 deg) and O10 (the highest hop
-    of the three >= half of A Gamma / 2)."""
+    """Per scale, whether the 3 V criteria (_criteria_3v) hold in ``model`` ("3d" or "2d"),
+    with the reach A Gamma / 2 of poppy seeds' run at that scale."""
     out = {}
     for s in SUCTION_SCALES:
-        runs = [res[_name(b, s)][model] for b in GRANULAR]
         reach = estimates.max_hop_height_a(res[_name("poppy", s)]["3d"]["gamma"])
-        v = {"O2 (3 V)": all(o2_holds(m) for m in runs),
-             "O4": res[_name("cornmeal", s)][model]["period2_periods"] >= STRETCH_PERIODS,
-             "O10": max(m["apex_max_a"] for m in runs) >= LONG_JUMP_FRACTION * reach}
-        if model == "3d":
-            v["O5 (3 V)"] = all(m["tilt_amplitude_deg"] < VISIBLE_TILT_DEG for m in runs)
-        out[s] = v
+        out[s] = _criteria_3v({b: res[_name(b, s)][model] for b in GRANULAR}, reach, model)
     return out
 
 
@@ -161,6 +174,57 @@ def suction_markdown(res: dict[str, dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
-__all__ = ["SHEAR_WAVE_SPEEDS_M_S", "SUCTION_SCALES", "VOLTAGE_V", "bed_markdown",
-           "bed_stiffness_scan", "relaxation_periods", "suction_markdown",
-           "suction_scan", "verdicts"]
+def _motor_name(bed: str, stall_n_m: float) -> str:
+    return f"{bed}_dc{stall_n_m:g}"
+
+
+def motor_scan(*, duration_s: float = DURATION_S, progress: bool = True
+               ) -> dict[str, dict[str, Any]]:
+    """measure_all's 3D results at 3 V with a DC motor (``drive="dc"``) for every bed and
+    stall torque (names ``bed_dc<torque>``), seed 0. The 2D model has no motor dynamics."""
+    specs = {_motor_name(b, t): {"substrate": b, "voltage_v": VOLTAGE_V, "drive": "dc",
+                                 "stall_torque_n_m": t}
+             for t in STALL_TORQUES_N_M for b in GRANULAR}
+    return measure_all(specs, duration_s=duration_s, progress=progress, label="motor scan",
+                       two_d=False)
+
+
+def motor_verdicts(res: dict[str, dict[str, Any]]) -> dict[float, dict[str, bool]]:
+    """Per stall torque, whether the 3 V criteria (_criteria_3v) hold, with the reach
+    A Gamma / 2 of the constant drive's Gamma at 3 V (the scorecard's O10)."""
+    reach = estimates.max_hop_height_a(HopperParams(voltage_v=VOLTAGE_V).gamma)
+    return {t: _criteria_3v({b: res[_motor_name(b, t)]["3d"] for b in GRANULAR}, reach, "3d")
+            for t in STALL_TORQUES_N_M}
+
+
+def motor_markdown(res: dict[str, dict[str, Any]]) -> str:
+    """The motor scan's section of docs/validation.md (computed text only)."""
+    reach = estimates.max_hop_height_a(HopperParams(voltage_v=VOLTAGE_V).gamma)
+    lines = ["## The 3 V rows with a DC motor", "",
+             f"Poppy seeds, cornmeal and millet at {VOLTAGE_V:g} V with the motor a DC motor "
+             "(torque = stall torque x (1 - rate / omega), free-running at the paper's "
+             "frequency) instead of the constant drive, free joint, seed 0 "
+             "(hopper_mj.experiments.gait_scans; 3D only). Per stall torque and bed: the "
+             "motor's mean frequency on the bed (Hz), speed (cm/s), longest one-period and "
+             "two-period runs (in the motor's own periods), highest hop (A), tilt amplitude "
+             f"(deg). O10 asks a hop of {LONG_JUMP_FRACTION * reach:.1f} A.", "",
+             "| stall torque (N m) | bed | frequency | speed | one-period run | "
+             "two-period run | highest hop | tilt |", "|---|---|---|---|---|---|---|---|"]
+    for t in STALL_TORQUES_N_M:
+        for b in GRANULAR:
+            m = res[_motor_name(b, t)]["3d"]
+            lines.append(f"| {t:g} | {b} | {m['frequency_hz']:.1f} | {m['speed_cm_s']:.1f} | "
+                         f"{m['period1_periods']} | {m['period2_periods']} | "
+                         f"{m['apex_max_a']:.2f} | {m['tilt_amplitude_deg']:.2f} |")
+    v = motor_verdicts(res)
+    keys = list(next(iter(v.values())))
+    parts = [f"{k} at stall torques (N m) {_scales({t: v[t][k] for t in v})}" for k in keys]
+    together = {t: all(v[t].values()) for t in v}
+    lines += ["", "- " + "; ".join(parts) + f"; all of them at once: {_scales(together)}.", ""]
+    return "\n".join(lines)
+
+
+__all__ = ["SHEAR_WAVE_SPEEDS_M_S", "STALL_TORQUES_N_M", "SUCTION_SCALES", "VOLTAGE_V",
+           "bed_markdown", "bed_stiffness_scan", "motor_markdown", "motor_scan",
+           "motor_verdicts", "relaxation_periods", "suction_markdown", "suction_scan",
+           "verdicts"]

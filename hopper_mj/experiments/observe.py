@@ -38,15 +38,17 @@ def o2_holds(m: dict[str, Any]) -> bool:
 
 
 def measure_3d(t: Trajectory) -> dict[str, Any]:
-    """Speed, Gamma, the gait stretches and hops (gait_stretches) and the tilt amplitude
-    (sqrt 2 x RMS of pitch or roll, after the transient) and largest tilt, in degrees."""
+    """Speed, Gamma and the motor's frequency (a DC motor's mean under load), the gait
+    stretches and hops (gait_stretches) and the tilt amplitude (sqrt 2 x RMS of pitch or
+    roll, after the transient) and largest tilt, in degrees."""
     m = t.metrics()
     a, w = t.params.amplitude_m, t.omega_rad_s
     g = gait_stretches(t.tau, np.maximum(t.gap_m, 0.0) / a, w * t.takeoff_s,
                        w * t.touchdown_s)
     late = t.tau > TRANSIENT_TAU
     roll, pitch, _ = attitude_deg(t.quat[late])
-    return {"speed_cm_s": m["speed_cm_s"], "gamma": m["gamma"], **g,
+    return {"speed_cm_s": m["speed_cm_s"], "gamma": m["gamma"],
+            "frequency_hz": m["frequency_hz"], **g,
             # the amplitude of a sinusoid of the same RMS
             "tilt_amplitude_deg": float(math.sqrt(2.0) * max(np.sqrt(np.mean(pitch**2)),
                                                              np.sqrt(np.mean(roll**2)))),
@@ -65,9 +67,10 @@ def measure_2d(p: HopperParams, duration_s: float) -> dict[str, Any]:
 
 def measure_all(specs: dict[str, dict[str, Any]], *, duration_s: float,
                 overrides: dict[str, Any] | None = None, progress: bool = True,
-                label: str = "validate"
+                label: str = "validate", two_d: bool = True
                 ) -> dict[str, dict[str, Any]]:
-    """{run: {"params", "3d": measurements, "2d": measurements or None}} of every spec."""
+    """{run: {"params", "3d": measurements, "2d": measurements or None}} of every spec (no
+    2D run for a heightfield bed, or if not ``two_d``)."""
     extra = dict(overrides or {})
     configs = [{**spec, **extra, "seed": 0,
                 "duration_s": min(duration_s, spec.get("duration_s", duration_s))}
@@ -77,9 +80,11 @@ def measure_all(specs: dict[str, dict[str, Any]], *, duration_s: float,
         print(f"{label}: {len(configs)} 3D runs of {duration_s:g} s ...", flush=True)
     trajs = simulate_many(configs)
     if progress:
-        print(f"{label}: 3D done in {time.perf_counter() - t0:.0f} s; 2D runs ...", flush=True)
+        print(f"{label}: 3D done in {time.perf_counter() - t0:.0f} s"
+              + ("; 2D runs ..." if two_d else ""), flush=True)
     out = {}
     for name, t, c in zip(specs, trajs, configs, strict=True):
-        two_d = None if t.params.bed != "plane" else measure_2d(t.params, c["duration_s"])
-        out[name] = {"params": t.params, "3d": measure_3d(t), "2d": two_d}
+        flat = t.params.bed == "plane"
+        m2 = measure_2d(t.params, c["duration_s"]) if two_d and flat else None
+        out[name] = {"params": t.params, "3d": measure_3d(t), "2d": m2}
     return out

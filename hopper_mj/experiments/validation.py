@@ -383,7 +383,8 @@ def markdown(rows: Sequence[Row], *, quick: bool, command: str,
         lines += [f"| {what} | {value} |" for what, value in fits]
     if scans:
         lines += ["", gait_scans.bed_markdown(scans["bed"]).rstrip(), "",
-                  gait_scans.suction_markdown(scans["suction"]).rstrip()]
+                  gait_scans.suction_markdown(scans["suction"]).rstrip(), "",
+                  gait_scans.motor_markdown(scans["motor"]).rstrip()]
     lines += ["", "## What it does not reproduce", ""]
     missed = [r for r in rows if not r.passed]
     if not missed:
@@ -411,7 +412,8 @@ def write_scorecard(out_dir: str | Path = "docs", *, quick: bool = False, force:
     if not quick:
         fits = alpha_x_fits()
         scans = {"bed": gait_scans.bed_stiffness_scan(progress=progress),
-                 "suction": gait_scans.suction_scan(progress=progress)}
+                 "suction": gait_scans.suction_scan(progress=progress),
+                 "motor": gait_scans.motor_scan(progress=progress)}
         sens = {v: scorecard(quick=quick, progress=progress,
                              overrides={"bed_shear_wave_speed_m_s": v})
                 for v in compliance.SHEAR_WAVE_SPEED_RANGE_M_S}
@@ -428,9 +430,13 @@ def write_scorecard(out_dir: str | Path = "docs", *, quick: bool = False, force:
                              "suction_verdicts_3d": gait_scans.verdicts(scans["suction"], "3d"),
                              "suction_verdicts_2d": gait_scans.verdicts(scans["suction"], "2d"),
                              "shear_wave_speeds_m_s": gait_scans.SHEAR_WAVE_SPEEDS_M_S,
+                             "stall_torques_n_m": gait_scans.STALL_TORQUES_N_M,
+                             "motor_verdicts_3d": gait_scans.motor_verdicts(scans["motor"]),
                              "runs": {n: {"alpha_z": r["params"].resolved_alpha_z,
                                           "bed_shear_wave_speed_m_s":
                                               r["params"].bed_shear_wave_speed_m_s,
+                                          "drive": r["params"].drive,
+                                          "stall_torque_n_m": r["params"].stall_torque_n_m,
                                           "3d": r["3d"], "2d": r["2d"]}
                                       for sc in scans.values() for n, r in sc.items()}},
                          "sensitivity": {str(v): [dataclasses.asdict(r) for r in rs]
