@@ -1,0 +1,153 @@
+"""What each part of the native suction callback costs a call, against what 1.03 x allows.
+
+The issue-17 target is the step with the native callback at most 1.03 x the step given the
+same force as ``qfrc_applied``. RK4 calls the callback 4 times a step, so the callback may
+cost 0.0075 x that step a call, its call included. This script prints, in one process, for
+the default model (poppy seeds, 5.5 V, free joint, 16 patches on the plane):
+  - that budget, from the like-for-like step of bench_step.py (``mujoco.rollout``, one step
+    from each recorded state, bare with ``qfrc_applied`` against the native callback), and
+    the callback's measured cost a call in the step;
+  - with hot caches (each part called ``--calls`` times at one state on the bed, in a C
+    loop: benchmarks/callback_parts.c, which includes the law's source and is compiled with
+    the library's flags), the cost of each part a call, as ns and as a share of the budget:
+    an indirect call that does no work, the law's lookup, the body's velocity, the plane
+    path's lane sums, the J^T product, wrench() and the callback's whole work, and each
+    as a share of the whole work (a ratio that survives the host's speed changing between
+    the two measurements, as it does on a shared machine), with the lane sums' share of
+    the callback's measured excess over the step;
+  - the same for an alternative lane-sums kernel that is not used (the grid moment form:
+    on the 4 x 4 grid the force and torque from six cutoff-weighted moments of the patch
+    positions), with its largest difference from the kernel over the recorded states.
+Minima and medians over interleaved repeats; nothing here passes or fails.
+
+    .venv/bin/python benchmarks/bench_callback_parts.py [--calls 2000000] [--repeats 5]
+"""
+
+from __future__ import annotations
+
+import argparse
+import ctypes
+import statistics
+from pathlib import Path
+
+import mujoco
+import numpy as np
+from bench_step import like_for_like, recorded_states, suction_forces
+
+from hopper_core.cbuild import build_shared
+from hopper_mj.engine.runner import STATE_SPEC
+from hopper_mj.physics import native
+from hopper_mj.physics.model import build_model
+from hopper_mj.physics.params import HopperParams
+
+SOURCE = Path(__file__).with_name("callback_parts.c")
+TARGET = 1.03
+CALLS_PER_STEP = 4  # RK4's stages
+PARTS = {0: "indirect call, no work", 1: "law lookup (law_params)",
+         2: "body velocity", 3: "lane sums (plane_sums, the kernel)",
+         4: "J^T product (apply_wrench)", 5: "wrench() = lookup + velocity + sums",
+         6: "the callback's work (hopper_aero_qfrc)",
+         7: "grid moment form, in place of the lane sums"}
+
+
+def harness() -> ctypes.CDLL:
+    """The compiled callback_parts.c (cached like the library, by hopper_core.cbuild)."""
+    lib = native._libmujoco()
+    path = build_shared(
+        SOURCE, name=f"hopper_bench_parts_mj{mujoco.mj_version()}",
+        extra_args=[f"-I{native.mujoco_dir() / 'include'}", f"-I{native.LAW_SOURCE.parent}",
+                    *native.layout_defines(), str(lib), f"-Wl,-rpath,{lib.parent}"],
+        depends=[native.LAW_SOURCE], key=mujoco.__version__)
+    h = ctypes.CDLL(str(path))
+    h.hopper_bench_part.restype = ctypes.c_double
+    h.hopper_bench_part.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_int,
+                                    ctypes.c_long]
+    h.hopper_bench_grid_wrench.restype = ctypes.c_int
+    h.hopper_bench_grid_wrench.argtypes = [ctypes.c_void_p, ctypes.c_void_p,
+                                           ctypes.POINTER(ctypes.c_double)]
+    return h
+
+
+def grid_difference(h: ctypes.CDLL, m: mujoco.MjModel, states: np.ndarray) -> float:
+    """Largest |grid form - kernel| over the states, per component relative to the largest
+    |component| of the kernel's (force, torque) at that state; nan where it does not apply."""
+    d = mujoco.MjData(m)
+    out = (ctypes.c_double * 6)()
+    worst = 0.0
+    for st in states:
+        mujoco.mj_setState(m, d, st, STATE_SPEC)
+        mujoco.mj_forward(m, d)
+        status, force, torque = native.wrench(m, d)
+        if status != 1 or not h.hopper_bench_grid_wrench(m._address, d._address, out):
+            return float("nan")
+        want = np.concatenate([force, torque])
+        got = np.frombuffer(out, dtype=np.float64)
+        for sl in (slice(0, 3), slice(3, 6)):  # force and torque each on its own scale
+            scale = np.abs(want[sl]).max()
+            if scale > 0:
+                worst = max(worst, float(np.abs(got[sl] - want[sl]).max() / scale))
+    return worst
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--calls", type=int, default=2_000_000, help="calls per timing")
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--states", type=int, default=2000, help="like-for-like states")
+    ap.add_argument("--like-repeats", type=int, default=9)
+    args = ap.parse_args()
+    for name in ("calls", "repeats", "states", "like_repeats"):
+        if getattr(args, name) < 1:
+            ap.error(f"--{name.replace('_', '-')}={getattr(args, name)}: must be at least 1")
+
+    p = HopperParams()
+    m = build_model(p)
+    h = harness()
+    states, ctrl = recorded_states(m, args.states)
+    forces = suction_forces(m, states, ctrl)
+    per_repeat, _ = like_for_like(m, states, ctrl, forces, ["applied", "native", "noop"],
+                                  args.like_repeats)
+    step = {k: float(np.median(v)) / len(states) for k, v in per_repeat.items()}
+    budget = (TARGET - 1.0) * step["applied"] / CALLS_PER_STEP
+    print(f"model: poppy 5.5 V, free joint, RK4, dt={p.resolved_timestep_s:g} s, "
+          f"{p.aero_patches ** 2} patches, plane path in "
+          f"{'AVX2 lanes' if native.simd_path() else 'plain C lanes'}")
+    print(f"\nlike for like ({len(states)} states, {args.like_repeats} repeats, medians): step "
+          f"with qfrc_applied {1e6 * step['applied']:.2f} us, with the native callback "
+          f"{1e6 * step['native']:.2f} us ({step['native'] / step['applied']:.3f} x), with a "
+          f"C callback that does no work {1e6 * step['noop']:.2f} us "
+          f"({step['noop'] / step['applied']:.3f} x)")
+    in_step = (step["native"] - step["applied"]) / CALLS_PER_STEP
+    print(f"budget a call at {TARGET} x: {1e9 * budget:.1f} ns; the native callback costs "
+          f"{1e9 * in_step:.1f} ns a call in the step ({in_step / budget:.2f} x the budget)")
+
+    d = mujoco.MjData(m)  # one state on the bed, mid-run
+    mujoco.mj_setState(m, d, states[len(states) // 2], STATE_SPEC)
+    mujoco.mj_forward(m, d)
+    samples: dict[int, list[float]] = {k: [] for k in PARTS}
+    for _ in range(args.repeats):  # interleaved, so load changes hit every part alike
+        for k in PARTS:
+            samples[k].append(h.hopper_bench_part(m._address, d._address, k, args.calls))
+    print(f"\nhot caches, {args.calls} calls at one state, {args.repeats} interleaved repeats "
+          "(last column: share of the callback's whole work, minima; the ratio holds when the "
+          "host's speed changes between the two sections, the ns do not)")
+    print(f"{'':46s} {'ns (min)':>9s} {'median':>7s} {'/ budget':>8s} {'share':>6s}")
+    whole = min(samples[6])
+    for k, name in PARTS.items():
+        if min(samples[k]) < 0:
+            print(f"{name:46s} {'n/a (not on this model or machine)':>26s}")
+            continue
+        low, med = 1e9 * min(samples[k]), 1e9 * statistics.median(samples[k])
+        print(f"{name:46s} {low:9.1f} {med:7.1f} {low / (1e9 * budget):8.2f} "
+              f"{min(samples[k]) / whole:6.2f}")
+    over = step["native"] / step["applied"] - 1.0
+    share = min(samples[3]) / whole
+    print(f"the lane sums at their hot share of the callback's {100 * over:.1f} % over the "
+          f"qfrc_applied step: {100 * over * share:.1f} % of the step, against the "
+          f"{100 * (TARGET - 1):.0f} % that {TARGET} x allows")
+    print(f"\ngrid moment form against the kernel over the {len(states)} states: largest "
+          f"difference {grid_difference(h, m, states):.1e} of the largest component")
+
+
+if __name__ == "__main__":
+    main()
