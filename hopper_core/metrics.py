@@ -293,6 +293,35 @@ VISIBLE_HOP_A = 0.1
 as a loop of its own (Fig. wiggle: ~1 cm per 300 px); lower flights blur into the contact."""
 
 
+def period_tops(tau: np.ndarray, z: np.ndarray, *, transient_tau: float = TRANSIENT_TAU
+                ) -> np.ndarray:
+    """The highest z in each whole motor period after the transient (tau = omega t): the tops
+    of the loops that an LED fixed to the platform traces in a photograph, one a period,
+    since the recoil moves it at the motor's frequency on the bed and in flight alike. The
+    last period, if the record ends inside it, is left out."""
+    tau, z = np.asarray(tau, dtype=float), np.asarray(z, dtype=float)
+    keep = tau >= transient_tau
+    if not keep.any():
+        return np.zeros(0)
+    k = np.floor((tau[keep] - transient_tau) / TWO_PI).astype(int)
+    n = int(np.floor((tau[-1] - transient_tau) / TWO_PI))  # whole periods recorded
+    whole = k < n
+    if not whole.any():
+        return np.zeros(0)
+    k, zk = k[whole], z[keep][whole]
+    starts = np.flatnonzero(np.r_[True, np.diff(k) > 0])
+    return np.maximum.reduceat(zk, starts)
+
+
+def top_changes(tops: np.ndarray) -> dict[str, float]:
+    """Medians of |h[k+1] - h[k]| and |h[k+2] - h[k]| over the loop tops h (period_tops):
+    both small on a period-1 trace, the first large and the second small on a period-2 one."""
+    h = np.asarray(tops, dtype=float)
+    one = float(np.median(np.abs(np.diff(h)))) if h.size > 1 else math.nan
+    two = float(np.median(np.abs(h[2:] - h[:-2]))) if h.size > 2 else math.nan
+    return {"top_change_a": one, "top_change2_a": two}
+
+
 def longest_run(values: np.ndarray, target: int) -> tuple[int, int]:
     """(length, start index) of the longest run of consecutive entries equal to ``target``."""
     best, start, run = 0, 0, 0

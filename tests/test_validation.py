@@ -12,7 +12,7 @@ import pytest
 
 import hopper_mj
 from hopper_core import estimates
-from hopper_core.metrics import TWO_PI, gait_stretches, longest_run
+from hopper_core.metrics import TWO_PI, gait_stretches, longest_run, period_tops, top_changes
 from hopper_mj.experiments import validation as V
 
 
@@ -185,3 +185,19 @@ def test_dc_motor_slows_under_the_beds_load_and_stiffens_toward_the_constant_dri
     f = [r.metrics()["frequency_hz"] for r in runs]
     assert f[0] < f[1] < f[2] < f0
     assert f[2] > 0.99 * f0 and f[0] < 0.95 * f0
+
+
+def test_led_loop_tops_one_a_period_and_their_changes_tell_period_1_from_2():
+    """A trace whose loop tops alternate 1.2 / 0.8 (period 2) and one whose tops are equal
+    (period 1): the tops are the per-period maxima, whole periods after the transient only."""
+    tau = np.linspace(0.0, 40.5 * TWO_PI, 40 * 88 + 45)  # ends half-way through period 40
+    k = np.floor(tau / TWO_PI)
+    bump = np.sin(tau / 2) ** 2  # top 1 at tau = pi + 2 pi k
+    doubled = period_tops(tau, bump * (1 + 0.2 * (-1) ** k), transient_tau=2 * TWO_PI)
+    assert doubled.size == 38  # periods 2..39; the unfinished 40th is left out
+    assert doubled[0] == pytest.approx(1.2, abs=1e-3) and doubled[1] == pytest.approx(0.8, abs=1e-3)
+    c = top_changes(doubled)
+    assert c["top_change_a"] == pytest.approx(0.4, abs=2e-3) and c["top_change2_a"] < 1e-12
+    flat = top_changes(period_tops(tau, 1.5 * bump, transient_tau=2 * TWO_PI))
+    assert flat["top_change_a"] < 1e-3 and flat["top_change2_a"] < 1e-3
+    assert math.isnan(top_changes(np.array([1.0]))["top_change_a"])

@@ -71,9 +71,11 @@ def bed_markdown(res: dict[str, dict[str, Any]]) -> str:
              "shear-wave speed V_s (hopper_mj.experiments.gait_scans). Per V_s: the contact "
              "time constant, the bed's relaxation time c / k in motor periods, then per bed "
              "the longest one-period run (periods), its highest hop (A), hops per period, "
+             "the median change of the LED's loop top from one period to the next (A), "
              "tilt amplitude (deg) and whether O2's criterion holds.", "",
              "| V_s (m/s) | timeconst (s) | c / k (periods) | "
-             + " | ".join(f"{b}: run, hop, per period, tilt, O2" for b in FAST_BEDS) + " |",
+             + " | ".join(f"{b}: run, hop, per period, LED, tilt, O2" for b in FAST_BEDS)
+             + " |",
              "|---" * (3 + len(FAST_BEDS)) + "|"]
     stiffest = {}
     for v in SHEAR_WAVE_SPEEDS_M_S:
@@ -85,8 +87,8 @@ def bed_markdown(res: dict[str, dict[str, Any]]) -> str:
             if ok:
                 stiffest[b] = v
             cells.append(f"{m['period1_periods']}, {m['period1_max_apex_a']:.2f}, "
-                         f"{m['hops_per_period']:.2f}, {m['tilt_amplitude_deg']:.2f}, "
-                         f"{'yes' if ok else 'no'}")
+                         f"{m['hops_per_period']:.2f}, {m['led_top_change_a']:.2f}, "
+                         f"{m['tilt_amplitude_deg']:.2f}, {'yes' if ok else 'no'}")
         lines.append(f"| {v:g} | {p.resolved_solref_timeconst_s:.3g} | "
                      f"{relaxation_periods(p):.2f} | " + " | ".join(cells) + " |")
     lines += ["", "- The stiffest V_s at which O2's criterion holds: " + "; ".join(

@@ -131,8 +131,10 @@ def _o2(res: dict) -> Row:
     names = [f"{s}_{v:g}v" for s in GRANULAR for v in VOLTAGES]
 
     def fmt(m: dict[str, Any]) -> str:
+        led = (f"; LED loop tops change {m['led_top_change_a']:.2f} A a period"
+               if "led_top_change_a" in m else "")
         return (f"{m['period1_periods']} periods, max {_fmt(m['period1_max_apex_a'], '.2f')} A "
-                f"({m['hops_per_period']:.2f} hops per period)")
+                f"({m['hops_per_period']:.2f} hops per period{led})")
 
     return Row("O2", "stretches of one touchdown per motor period within ~2 A of the bed, on "
                "each granular bed at 3 V and 5.5 V", "Sec. 2, 2.1, Fig. wiggle",
@@ -166,7 +168,9 @@ def _o4(res: dict) -> Row:
     return Row("O4", "cornmeal at 3 V shows stretches of period doubling", "Fig. wiggle "
                "(lower cornmeal trajectory)", "longest run of lift-offs two periods apart "
                "(motor periods)", f">= {STRETCH_PERIODS} periods",
-               f"{m3['period2_periods']} periods (one-period run: {m3['period1_periods']})",
+               f"{m3['period2_periods']} periods (one-period run: {m3['period1_periods']}; "
+               f"LED loop tops change {m3['led_top_change_a']:.2f} A a period, "
+               f"{m3['led_top_change2_a']:.2f} A in two)",
                f"{m2['period2_periods']} periods (one-period run: {m2['period1_periods']})",
                m3["period2_periods"] >= STRETCH_PERIODS,
                {"period2_3d": m3["period2_periods"], "period2_2d": m2["period2_periods"]})
