@@ -18,7 +18,7 @@ potential-flow form; with viscosity the coefficients change by order one: Kuzma,
 Res. 18, 15 (1967)).
 
 In MuJoCo: the masses as the armature of the free joint's z, roll and pitch dofs, reset
-before every step from the base centre's gap (so lagged by one step, implicit in the step),
+before every step from the base centre's gap at the step's start (held through its stages),
 the velocity terms as qfrc_applied. The gap is floored at g_0 (the base resting on the
 grains still leaves air between them; its value is unknown, so it is scanned), and the
 strength is scanned around the estimate. Free joint, seed 0, the default bed. Prints, per
@@ -88,8 +88,8 @@ def run_case(substrate: str, voltage_v: float, strength: float, floor_a: float, 
     tau, gap_a, x_m, pitch = (np.empty(n) for _ in range(4))
     contact = np.empty(n, dtype=bool)
     with hop.suction():
+        gap = hop.gap_m
         for i in range(n):
-            gap = hop.gap_m
             g = max(gap, 0.0) + floor_a * a
             m.dof_armature[DOF_Z] = armature[DOF_Z] + kz / g
             m.dof_armature[DOF_ROLL] = armature[DOF_ROLL] + kt / g
@@ -102,8 +102,9 @@ def run_case(substrate: str, voltage_v: float, strength: float, floor_a: float, 
                 f[DOF_ROLL] = kt * vz * wx / g**2
                 f[DOF_PITCH] = kt * vz * wyr / g**2
             mujoco.mj_step(m, d)
+            gap = hop.gap_m  # the Stepper notices the step: one mj_forward for the new state
             tau[i], gap_a[i], x_m[i] = omega * d.time, gap / a, d.qpos[0]
-            pitch[i], contact[i] = hop.pitch_rad, d.ncon > 0
+            pitch[i], contact[i] = hop.pitch_rad, d.ncon > 0  # ncon of that forward
     takeoffs = tau[1:][contact[:-1] & ~contact[1:]]
     touchdowns = tau[1:][~contact[:-1] & contact[1:]]
     st = gait_stretches(tau, np.maximum(gap_a, 0.0), takeoffs, touchdowns)

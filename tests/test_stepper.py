@@ -184,3 +184,26 @@ def test_render_returns_an_rgb_array_showing_the_platform():
         assert close.mean() > 0.02  # the pink foam is in view
         again = h.render(160, 96)
         assert np.array_equal(image, again)  # same pose, same picture (one renderer)
+
+
+def test_named_state_follows_changes_made_directly_on_data():
+    """A direct mujoco.mj_step or a qpos edit is noticed: the named state is that of the
+    state now (the same as a fresh stepper set to it), and reading it twice computes once."""
+    from unittest import mock
+
+    s = Stepper(HopperParams())
+    s.step(200)
+    first = s.gap_m
+    mujoco.mj_step(s.model, s.data, nstep=3)
+    s.data.qpos[2] += 1e-4  # and lift the platform by 0.1 mm
+    fresh = Stepper(HopperParams())
+    fresh.state = s.state
+    assert s.gap_m == fresh.gap_m != first
+    assert s.pitch_rad == fresh.pitch_rad and s.time_s == fresh.time_s
+    forward = mujoco.mj_forward
+    with mock.patch.object(mujoco, "mj_forward", side_effect=forward) as spy:
+        _ = s.gap_m, s.pitch_rad, s.quat
+        assert spy.call_count == 0  # nothing changed since the last read
+        s.data.ctrl[0] *= 1.01  # a control counts: the contact force depends on it
+        _ = s.gap_m
+        assert spy.call_count == 1

@@ -12,7 +12,8 @@
 carries the "hopper.suction" plugin gets it from the plugin instead), and checks the state
 afterwards. The named state is read from the model's own sensors (the ones
 :func:`hopper_mj.simulate` records), computed by ``mj_forward`` on first access after a
-step. :func:`rollout` advances many steppers at once through ``mujoco.rollout`` (threads),
+step (or after any change to the state or controls, made here or directly on ``data``).
+:func:`rollout` advances many steppers at once through ``mujoco.rollout`` (threads),
 returning every step's state and sensors: :mod:`hopper_mj.engine.runner` (``simulate``) is
 built on it. ``mj_step`` and ``mujoco.rollout`` give bit-identical states (warm start is
 off), so a stepped run and a simulated one agree exactly (tests/test_stepper.py).
@@ -41,6 +42,7 @@ from hopper_mj.physics.params import HopperParams
 from hopper_mj.physics.surface import BedSurface, height_above_bed_m
 
 STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
+_KEY_SPEC = mujoco.mjtState.mjSTATE_INTEGRATION  # what the sensors depend on
 PHASE_JITTER_RAD = 1e-3  # half-width of the seeded initial rotor-phase jitter
 GAP_JITTER_M = 1e-6  # half-width of the seeded initial height jitter
 MAX_STEPS_PER_CALL = 10**8  # one step() call: ~30 min of simulated time at 2e-5 s
@@ -125,7 +127,11 @@ class Stepper:
             self._sensor[sn.name] = slice(int(sn.adr[0]), int(sn.adr[0] + sn.dim[0]))
         self._bed = BedSurface.from_model(self.model)
         self._voltage_v: float | None = None
-        self._stale = True  # the sensors and derived quantities lag the state
+        # the integration state (time, state, controls, applied forces) the sensors were last
+        # computed for: a change made outside this class (a direct mj_step, a qpos edit) is
+        # noticed too; None: stale
+        self._fresh_key: bytes | None = None
+        self._key_buf = np.empty(mujoco.mj_stateSize(self.model, _KEY_SPEC))
         self._installed = 0  # depth of this stepper's own suction() contexts
         aero.law_of(self.model)  # read once for the stepper's life (the callback's cache)
         self.reset(seed)
@@ -145,7 +151,7 @@ class Stepper:
         _, self.phase0_rad = start_data(self.model, self.params, seed, self.data)
         self.seed = seed
         self._voltage_v = nominal_voltage_v(self.params) if self.params.drive == "dc" else None
-        self._stale = True
+        self._fresh_key = None
         return self
 
     def step(self, n: int = 1) -> Stepper:
@@ -160,7 +166,7 @@ class Stepper:
         else:
             with self.suction():
                 mujoco.mj_step(self.model, self.data, nstep=int(n))
-        self._stale = True
+        self._fresh_key = None
         new = self.data.warning.number > before
         if new.any() or not (np.isfinite(self.data.qpos).all()
                              and np.isfinite(self.data.qvel).all()):
@@ -203,7 +209,7 @@ class Stepper:
             raise ValueError(f"state has shape {value.shape}; this model's full physics state "
                              f"is ({size},)")
         mujoco.mj_setState(self.model, self.data, value, STATE_SPEC)
-        self._stale = True
+        self._fresh_key = None
 
     # --- controls -------------------------------------------------------------------
     @property
@@ -238,10 +244,12 @@ class Stepper:
 
     # --- named state ----------------------------------------------------------------
     def _sensors(self, name: str) -> np.ndarray:
-        if self._stale:
+        mujoco.mj_getState(self.model, self.data, self._key_buf, _KEY_SPEC)
+        key = self._key_buf.tobytes()
+        if key != self._fresh_key:
             with self.suction():  # the contact force depends on every force
                 mujoco.mj_forward(self.model, self.data)
-            self._stale = False
+            self._fresh_key = key
         return self.data.sensordata[self._sensor[name]]
 
     @property
@@ -372,7 +380,7 @@ def rollout(steppers: Sequence[Stepper], nstep: int, pool: Any,
     for s, st in zip(steppers, states, strict=True):
         if np.all(np.isfinite(st[-1])):
             s.state = st[-1]
-        s._stale = True
+        s._fresh_key = None
     return states, sensors
 
 
