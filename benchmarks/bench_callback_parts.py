@@ -52,11 +52,9 @@ PARTS = {0: "indirect call, no work", 1: "law lookup (law_params)",
 
 def harness() -> ctypes.CDLL:
     """The compiled callback_parts.c (cached like the library, by hopper_core.cbuild)."""
-    lib = native._libmujoco()
     path = build_shared(
         SOURCE, name=f"hopper_bench_parts_mj{mujoco.mj_version()}",
-        extra_args=[f"-I{native.mujoco_dir() / 'include'}", f"-I{native.LAW_SOURCE.parent}",
-                    *native.layout_defines(), str(lib), f"-Wl,-rpath,{lib.parent}"],
+        extra_args=[f"-I{native.LAW_SOURCE.parent}", *native.compile_args()],
         depends=[native.LAW_SOURCE], key=mujoco.__version__)
     h = ctypes.CDLL(str(path))
     h.hopper_bench_part.restype = ctypes.c_double

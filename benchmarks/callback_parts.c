@@ -26,21 +26,14 @@ static void no_work(const mjModel* m, mjData* d) {
   (void)d;
 }
 
-// The inputs the plane path gets from wrench() for the state in d (the law's numbers as
-// wrench() reads them); 0 if the model has no law on a plane with the cubic cutoff.
+// The inputs the plane path gets from wrench() for the state in d (plane_input()); 0 if the
+// model's law does not take that path.
 static int plane_inputs(const mjModel* m, const mjData* d, PlaneIn* in, mjtNum vel6[6]) {
   int n = 0;
   const mjtNum* p = law_params(m, &n);
-  if (!p || (int)p[9] != 1 || (int)p[11] >= 0 || m->geom_type[(int)p[2]] != mjGEOM_PLANE) {
-    return 0;
-  }
-  int body = (int)p[1];
-  body_velocity(m, d, body, vel6);
-  PlaneIn x = {p + HOPPER_HEADER_SIZE, n, d->xmat + 9 * body, vel6 + 3, vel6,
-               d->xpos[3 * body + 2] - m->geom_pos[3 * (int)p[2] + 2], (1.0 / p[10]) / p[8],
-               p[4] * p[5], -p[7], -p[6]};
-  *in = x;
-  return 1;
+  if (!p || (int)p[2] < 0) return 0;
+  body_velocity(m, d, (int)p[1], vel6);
+  return plane_input(m, d, p, n, vel6, in);
 }
 
 #ifdef HOPPER_HAVE_AVX2_PATH

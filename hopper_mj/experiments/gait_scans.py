@@ -141,6 +141,15 @@ def _scales(ok: dict[float, bool]) -> str:
     return ", ".join(hits) if hits else "none"
 
 
+def _verdict_summary(v: dict[float, dict[str, bool]], where: str) -> str:
+    """Per criterion, the scan values (``where``: "scales", ...) at which it holds, then
+    those at which all hold."""
+    keys = list(next(iter(v.values())))
+    parts = [f"{k} at {where} {_scales({x: v[x][k] for x in v})}" for k in keys]
+    together = {x: all(v[x].values()) for x in v}
+    return "; ".join(parts) + f"; all of them at once: {_scales(together)}."
+
+
 def suction_markdown(res: dict[str, dict[str, Any]]) -> str:
     """The suction scan's section of docs/validation.md (computed text only)."""
     reach = estimates.max_hop_height_a(res[_name("poppy", 1.0)]["3d"]["gamma"])
@@ -166,12 +175,7 @@ def suction_markdown(res: dict[str, dict[str, Any]]) -> str:
                 f"{m3['tilt_amplitude_deg']:.2f} |")
     lines += [""]
     for model, label in (("3d", "3D"), ("2d", "2D")):
-        v = verdicts(res, model)
-        keys = list(next(iter(v.values())))
-        parts = [f"{k} at scales {_scales({s: v[s][k] for s in v})}" for k in keys]
-        together = {s: all(v[s].values()) for s in v}
-        lines.append(f"- {label}: " + "; ".join(parts)
-                     + f"; all of them at once: {_scales(together)}.")
+        lines.append(f"- {label}: " + _verdict_summary(verdicts(res, model), "scales"))
     lines.append("")
     return "\n".join(lines)
 
@@ -191,17 +195,22 @@ def motor_scan(*, duration_s: float = DURATION_S, progress: bool = True
                        two_d=False)
 
 
+def _constant_drive_reach_a() -> float:
+    """A Gamma / 2 at 3 V with the constant drive's Gamma (the scorecard's O10), in A."""
+    return estimates.max_hop_height_a(HopperParams(voltage_v=VOLTAGE_V).gamma)
+
+
 def motor_verdicts(res: dict[str, dict[str, Any]]) -> dict[float, dict[str, bool]]:
-    """Per stall torque, whether the 3 V criteria (_criteria_3v) hold, with the reach
-    A Gamma / 2 of the constant drive's Gamma at 3 V (the scorecard's O10)."""
-    reach = estimates.max_hop_height_a(HopperParams(voltage_v=VOLTAGE_V).gamma)
+    """Per stall torque, whether the 3 V criteria (_criteria_3v) hold, with the constant
+    drive's reach (_constant_drive_reach_a) for O10."""
+    reach = _constant_drive_reach_a()
     return {t: _criteria_3v({b: res[_motor_name(b, t)]["3d"] for b in GRANULAR}, reach, "3d")
             for t in STALL_TORQUES_N_M}
 
 
 def motor_markdown(res: dict[str, dict[str, Any]]) -> str:
     """The motor scan's section of docs/validation.md (computed text only)."""
-    reach = estimates.max_hop_height_a(HopperParams(voltage_v=VOLTAGE_V).gamma)
+    reach = _constant_drive_reach_a()
     lines = ["## The 3 V rows with a DC motor", "",
              f"Poppy seeds, cornmeal and millet at {VOLTAGE_V:g} V with the motor a DC motor "
              "(torque = stall torque x (1 - rate / omega), free-running at the paper's "
@@ -218,11 +227,7 @@ def motor_markdown(res: dict[str, dict[str, Any]]) -> str:
             lines.append(f"| {t:g} | {b} | {m['frequency_hz']:.1f} | {m['speed_cm_s']:.1f} | "
                          f"{m['period1_periods']} | {m['period2_periods']} | "
                          f"{m['apex_max_a']:.2f} | {m['tilt_amplitude_deg']:.2f} |")
-    v = motor_verdicts(res)
-    keys = list(next(iter(v.values())))
-    parts = [f"{k} at stall torques (N m) {_scales({t: v[t][k] for t in v})}" for k in keys]
-    together = {t: all(v[t].values()) for t in v}
-    lines += ["", "- " + "; ".join(parts) + f"; all of them at once: {_scales(together)}.", ""]
+    lines += ["", "- " + _verdict_summary(motor_verdicts(res), "stall torques (N m)"), ""]
     return "\n".join(lines)
 
 

@@ -341,6 +341,23 @@ static void body_velocity(const mjModel* m, const mjData* d, int body, mjtNum ve
   vel6[5] = cvel[5] - (dif[0] * cvel[1] - dif[1] * cvel[0]);
 }
 
+// Whether the law p (law_params') takes the plane path: the cubic law on a plane bed with no
+// shape, and the path's inputs for the state in d with the body's velocity vel6 (its
+// body_velocity(), kept alive by the caller).
+static int plane_input(const mjModel* m, const mjData* d, const mjtNum* p, int n,
+                       const mjtNum vel6[6], PlaneIn* in) {
+  int body = (int)p[1], bed = (int)p[2];
+  if (bed < 0 || m->geom_type[bed] != mjGEOM_PLANE || (int)p[11] >= 0 || (int)p[9] != 1) {
+    return 0;
+  }
+  mjtNum scale = 1.0 / p[10];  // law 1's cutoff scale, as reduced.params.cutoff_scale
+  PlaneIn x = {p + HOPPER_HEADER_SIZE, n, d->xmat + 9 * body, vel6 + 3, vel6,
+               d->xpos[3 * body + 2] - m->geom_pos[3 * bed + 2], scale / p[8], p[4] * p[5],
+               -p[7], -p[6]};
+  *in = x;
+  return 1;
+}
+
 // Total force and torque (about the platform origin, world frame) of the law now, and the
 // body they act on. Returns 0 when the model has no law (or no bed, or zero coefficients),
 // 1 otherwise, -1 for a bed this library cannot evaluate. simd: whether the plane path may
@@ -376,9 +393,8 @@ static int wrench(const mjModel* m, const mjData* d, mjtNum force[3], mjtNum tor
   int plane = m->geom_type[bed] == mjGEOM_PLANE;
   mjtNum plane_z = m->geom_pos[3 * bed + 2];
 
-  if (plane && shape < 0 && law == 1) {
-    PlaneIn in = {p + HOPPER_HEADER_SIZE, n, R, v, w, xpos[2] - plane_z, scale / amp, mo,
-                  -alpha_x, -alpha_z};
+  PlaneIn in;
+  if (plane_input(m, d, p, n, vel6, &in)) {
     mjtNum out[6];
     plane_sums(&in, out, simd);
     force[0] = out[0], force[1] = out[1], force[2] = out[2];

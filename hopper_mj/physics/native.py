@@ -59,16 +59,22 @@ def layout_defines() -> list[str]:
             f"-DHOPPER_PATCH_STRIDE={aero.PATCH_STRIDE}"]
 
 
+def compile_args() -> list[str]:
+    """What the law's C source is compiled with besides the flags: the wheel's headers, the
+    numeric layout, and the running libmujoco (linked, with its rpath)."""
+    lib = _libmujoco()
+    return [f"-I{mujoco_dir() / 'include'}", *layout_defines(), str(lib),
+            f"-Wl,-rpath,{lib.parent}"]
+
+
 def build(*, force: bool = False) -> Path:
     """Compile the native library (``plugins.c`` with ``aero_native.c``) against the running
     wheel's headers and libmujoco (cached per MuJoCo version and source by
     :func:`hopper_core.cbuild.build_shared`)."""
-    lib = _libmujoco()
     include = mujoco_dir() / "include"
     try:
         return build_shared(
-            SOURCE, name=f"hopper_aero_mj{mujoco.mj_version()}",
-            extra_args=[f"-I{include}", *layout_defines(), str(lib), f"-Wl,-rpath,{lib.parent}"],
+            SOURCE, name=f"hopper_aero_mj{mujoco.mj_version()}", extra_args=compile_args(),
             depends=[LAW_SOURCE, include / "mujoco" / "mjmodel.h",
                      include / "mujoco" / "mjdata.h", include / "mujoco" / "mjplugin.h"],
             key=mujoco.__version__, force=force,
