@@ -91,8 +91,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--calls", type=int, default=2_000_000, help="calls per timing")
     ap.add_argument("--repeats", type=int, default=5)
-    ap.add_argument("--states", type=int, default=2000, help="like-for-like states")
-    ap.add_argument("--like-repeats", type=int, default=9)
+    ap.add_argument("--states", type=int, default=4000, help="like-for-like states")
+    ap.add_argument("--like-repeats", type=int, default=15)
     args = ap.parse_args()
     for name in ("calls", "repeats", "states", "like_repeats"):
         if getattr(args, name) < 1:

@@ -344,8 +344,8 @@ static void body_velocity(const mjModel* m, const mjData* d, int body, mjtNum ve
 // Whether the law p (law_params') takes the plane path: the cubic law on a plane bed with no
 // shape, and the path's inputs for the state in d with the body's velocity vel6 (its
 // body_velocity(), kept alive by the caller).
-static int plane_input(const mjModel* m, const mjData* d, const mjtNum* p, int n,
-                       const mjtNum vel6[6], PlaneIn* in) {
+static inline int plane_input(const mjModel* m, const mjData* d, const mjtNum* p, int n,
+                              const mjtNum vel6[6], PlaneIn* in) {
   int body = (int)p[1], bed = (int)p[2];
   if (bed < 0 || m->geom_type[bed] != mjGEOM_PLANE || (int)p[11] >= 0 || (int)p[9] != 1) {
     return 0;
