@@ -30,8 +30,6 @@ so the baseline's runs can differ by a period from the scorecard's recorder.
 
 from __future__ import annotations
 
-import argparse
-import math
 import time
 from typing import Any
 
@@ -39,15 +37,12 @@ import mujoco
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spl
+from trial_common import finish, parse_args, step_gait
 
 import hopper_mj
-from hopper_core.metrics import gait_stretches
-from hopper_mj.engine.trajectory import TRANSIENT_TAU
-from hopper_mj.io import atomic_write_bytes
 from hopper_mj.physics.params import HopperParams
 
 AIR_DENSITY_KG_M3 = 1.2
-MIN_DURATION_S = 0.1  # a few tens of periods after the 10-period transient
 DOF_Z, DOF_ROLL, DOF_PITCH = 2, 3, 4  # the free joint's world z and body-frame x, y rates
 CASES: tuple[tuple[str, float, float, float], ...] = (
     # (substrate, voltage_v, strength against the estimate, gap floor g_0 in A)
@@ -105,14 +100,9 @@ def run_case(substrate: str, voltage_v: float, strength: float, floor_a: float, 
             gap = hop.gap_m  # the Stepper notices the step: one mj_forward for the new state
             tau[i], gap_a[i], x_m[i] = omega * d.time, gap / a, d.qpos[0]
             pitch[i], contact[i] = hop.pitch_rad, d.ncon > 0  # ncon of that forward
-    takeoffs = tau[1:][contact[:-1] & ~contact[1:]]
-    touchdowns = tau[1:][~contact[:-1] & contact[1:]]
-    st = gait_stretches(tau, np.maximum(gap_a, 0.0), takeoffs, touchdowns)
-    late = tau > TRANSIENT_TAU
     return {"substrate": substrate, "voltage_v": voltage_v, "strength": strength,
             "floor_a": floor_a, "added_mass_at_a": kz / a / p.mass_kg if kz else 0.0,
-            "speed_cm_s": 100.0 * float(np.polyfit(tau[late] / omega, x_m[late], 1)[0]),
-            **st, "tilt_deg": math.degrees(math.sqrt(2.0 * np.mean(pitch[late] ** 2)))}
+            **step_gait(tau, gap_a, x_m, pitch, contact, omega)}
 
 
 def markdown(rows: list[dict[str, Any]], kappa: tuple[float, float], duration_s: float,
@@ -134,13 +124,7 @@ def markdown(rows: list[dict[str, Any]], kappa: tuple[float, float], duration_s:
 
 
 def main(argv: list[str] | None = None) -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--duration-s", type=float, default=2.0)
-    ap.add_argument("--out", help="also write the table to this Markdown file")
-    args = ap.parse_args(argv)
-    if not args.duration_s > MIN_DURATION_S:
-        ap.error(f"--duration-s {args.duration_s:g}: give a duration above {MIN_DURATION_S:g} s "
-                 "(the gait is measured after a 10-period transient)")
+    args = parse_args(__doc__, argv)
     kappa = square_integrals()
     rows = []
     for case in CASES:
@@ -150,10 +134,7 @@ def main(argv: list[str] | None = None) -> None:
               f"{time.perf_counter() - t0:.1f} s", flush=True)
     command = "python benchmarks/air_inertia_trial.py" + (f" --out {args.out}" if args.out
                                                           else "")
-    text = markdown(rows, kappa, args.duration_s, command)
-    print(text)
-    if args.out:
-        atomic_write_bytes(args.out, text.encode())
+    finish(markdown(rows, kappa, args.duration_s, command), args.out)
 
 
 if __name__ == "__main__":

@@ -10,14 +10,15 @@ a_ref = -B v - K d x (Computation, "Solver parameters"), so every rigid mode of 
 full contact relaxes alike: rocking at heave's rates, whatever the corners' lever arms. An
 elastic half-space does not: a rigid base rocks on it with Hall's analog, spring
 k_psi = 8 G r^3 / (3 (1 - nu)) and dashpot c_psi = 0.8 r^4 sqrt(rho G) / ((1 - nu) (1 + B)),
-B = 3 (1 - nu) I_psi / (8 rho r^5), r = (W L^3 / (3 pi))^(1/4) (Richart, Hall & Woods,
-Vibrations of Soils and Foundations (1970), Sec. 7.4), against Lysmer's heave analog that
+B = 3 (1 - nu) I_psi / (8 rho r^5), r = (W L^3 / (3 pi))^(1/4) (Hall 1967, in Richart, Hall &
+Woods, Vibrations of Soils and Foundations (1970), Ch. 7), against Lysmer's heave analog that
 sets the bed's solref (hopper_mj/physics/compliance.py). The trial measures three things:
 
 1. At rest (rotor stopped, no suction) the roots of the base's heave and rocking on the bed:
-   MuJoCo's, from the eigenvalues of d(qacc)/d(qpos, qvel) by central differences (MuJoCo's
-   mjd_transitionFD refuses RK4), against the two analogs' I s^2 + c s + k = 0. I_psi is
-   the mass matrix's pitch inertia moved to the base's underside.
+   MuJoCo's as one-dof oscillators along the rigid heave and the pitch about the underside's
+   centre, from d(qacc)/d(qpos, qvel) by central differences (MuJoCo's mjd_transitionFD
+   refuses RK4), against the two analogs' m s^2 + c s + k = 0 (m = M, and I_psi: the mass
+   matrix along that pitch).
 2. At 5.5 V, how the bed holds the base: the share of the recorded steps with 0 to 4 corners
    in contact, across the V_s scan of docs/validation.md and at the stiff end.
 3. Whether the contact's distribution makes the paper's once-a-period gallop (O2), in two
@@ -34,26 +35,23 @@ gait is measured as the air-inertia trial does (events from the contact's presen
 
 from __future__ import annotations
 
-import argparse
 import math
 import time
 from typing import Any
 
 import mujoco
 import numpy as np
+from trial_common import finish, parse_args, step_gait
 
 import hopper_mj
-from hopper_core.metrics import gait_stretches
 from hopper_mj.engine.trajectory import TRANSIENT_TAU
 from hopper_mj.experiments.gait_scans import SHEAR_WAVE_SPEEDS_M_S
 from hopper_mj.experiments.observe import o2_holds
-from hopper_mj.io import atomic_write_bytes
 from hopper_mj.physics import bed as hbed
 from hopper_mj.physics import compliance, native
 from hopper_mj.physics import model as hm
 from hopper_mj.physics.params import HopperParams
 
-MIN_DURATION_S = 0.1  # a few tens of periods after the 10-period transient
 REST_SETTLE_S = 0.8  # the stopped platform settles (slowest root: 220 1/s at the soft end)
 DOF_Z, DOF_PITCH = 2, 4  # the free joint's world z and body-frame y rate
 V_S_M_S = (compliance.SHEAR_WAVE_SPEED_RANGE_M_S[0], compliance.SHEAR_WAVE_SPEED_M_S,
@@ -211,16 +209,11 @@ def run_case(substrate: str, voltage_v: float, v_s: float, change: ContactChange
             pitch[i], corners[i] = hop.pitch_rad, d.ncon  # ncon of that forward
     finally:
         mujoco.set_mjcb_control(None)
-    contact = corners > 0
-    takeoffs = tau[1:][contact[:-1] & ~contact[1:]]
-    touchdowns = tau[1:][~contact[:-1] & contact[1:]]
-    st = gait_stretches(tau, np.maximum(gap_a, 0.0), takeoffs, touchdowns)
     late = tau > TRANSIENT_TAU
     share = np.bincount(np.minimum(corners[late], 4), minlength=5) / np.count_nonzero(late)
     return {"substrate": substrate, "voltage_v": voltage_v, "v_s": v_s,
             "full": change.full, "edge": change.edge, "share": share,
-            "speed_cm_s": 100.0 * float(np.polyfit(tau[late] / omega, x_m[late], 1)[0]),
-            **st, "tilt_deg": math.degrees(math.sqrt(2.0 * np.mean(pitch[late] ** 2)))}
+            **step_gait(tau, gap_a, x_m, pitch, corners > 0, omega)}
 
 
 def _roots(pair: tuple[complex, complex]) -> str:
@@ -273,13 +266,7 @@ def markdown(modes: list[dict[str, Any]], checked: list[dict[str, Any]],
 
 
 def main(argv: list[str] | None = None) -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--duration-s", type=float, default=2.0)
-    ap.add_argument("--out", help="also write the tables to this Markdown file")
-    args = ap.parse_args(argv)
-    if not args.duration_s > MIN_DURATION_S:
-        ap.error(f"--duration-s {args.duration_s:g}: give a duration above {MIN_DURATION_S:g} s "
-                 "(the gait is measured after a 10-period transient)")
+    args = parse_args(__doc__, argv)
     modes = [rest_modes(v) for v in V_S_M_S]
     checked = [rest_modes(mo["v_s"], ContactChange(full=halfspace_scales(mo))) for mo in modes]
     centre = modes[1]
@@ -297,11 +284,8 @@ def main(argv: list[str] | None = None) -> None:
                   flush=True)
     command = "python benchmarks/contact_distribution_trial.py" + (
         f" --out {args.out}" if args.out else "")
-    text = markdown(modes, checked, runs["census"], runs["changed"], args.duration_s,
-                    command)
-    print(text)
-    if args.out:
-        atomic_write_bytes(args.out, text.encode())
+    finish(markdown(modes, checked, runs["census"], runs["changed"], args.duration_s, command),
+           args.out)
 
 
 if __name__ == "__main__":

@@ -2,21 +2,8 @@
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
-
 import numpy as np
 import pytest
-
-_PATH = Path(__file__).resolve().parents[1] / "benchmarks" / "air_inertia_trial.py"
-
-
-def _trial():
-    spec = importlib.util.spec_from_file_location("air_inertia_trial", _PATH)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 def _series(source_x_moment: bool, terms: int = 1500) -> float:
@@ -31,8 +18,8 @@ def _series(source_x_moment: bool, terms: int = 1500) -> float:
     return float(np.sum(f**2 / (4.0 * np.pi**2 * (k[:, None] ** 2 + k[None, :] ** 2))))
 
 
-def test_square_integrals_match_their_fourier_series():
-    kz, kt = _trial().square_integrals()
+def test_square_integrals_match_their_fourier_series(load_benchmark):
+    kz, kt = load_benchmark("air_inertia_trial").square_integrals()
     assert kz == pytest.approx(_series(False), rel=2e-3)
     assert kt == pytest.approx(_series(True), rel=2e-3)
     # a quarter of the square's torsion constant, 0.140577 a^4 (Timoshenko & Goodier)

@@ -3,10 +3,6 @@ alternative kernel it measures is the same law as the library's lane sums."""
 
 from __future__ import annotations
 
-import importlib.util
-import sys
-from pathlib import Path
-
 import mujoco
 import numpy as np
 import pytest
@@ -16,21 +12,10 @@ from hopper_mj.physics import native
 from hopper_mj.physics.model import KEYFRAME, build_model
 from hopper_mj.physics.params import HopperParams
 
-_DIR = Path(__file__).resolve().parents[1] / "benchmarks"
-
 
 @pytest.fixture(scope="module")
-def bench():
-    sys.path.insert(0, str(_DIR))  # the script imports bench_step from its own folder
-    try:
-        spec = importlib.util.spec_from_file_location("bench_callback_parts",
-                                                      _DIR / "bench_callback_parts.py")
-        assert spec is not None and spec.loader is not None
-        module = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(module)
-        yield module
-    finally:
-        sys.path.remove(str(_DIR))
+def bench(load_benchmark):
+    return load_benchmark("bench_callback_parts")  # it imports bench_step from benchmarks/
 
 
 def _tilted_moving_states(m: mujoco.MjModel, n: int) -> np.ndarray:

@@ -3,30 +3,22 @@ and the change it makes to MuJoCo's contact rows."""
 
 from __future__ import annotations
 
-import importlib.util
 import math
-from pathlib import Path
 
 import mujoco
 import numpy as np
 import pytest
 
-_PATH = Path(__file__).resolve().parents[1] / "benchmarks" / "contact_distribution_trial.py"
-
 
 @pytest.fixture(scope="module")
-def trial():
-    spec = importlib.util.spec_from_file_location("contact_distribution_trial", _PATH)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+def trial(load_benchmark):
+    return load_benchmark("contact_distribution_trial")
 
 
 @pytest.mark.parametrize("inertia", [1e-8, 1.5e-7, 3e-6])
 def test_halfspace_rocking_damping_ratio_is_halls(trial, inertia):
     """c / (2 sqrt(k I)) = 0.15 / ((1 + B) sqrt(B)), B = 3 (1 - nu) I / (8 rho r^5)
-    (Richart, Hall & Woods 1970, Sec. 7.4), and k grows as V_s^2, c as V_s."""
+    (Hall 1967, in Richart, Hall & Woods 1970, Ch. 7), and k grows as V_s^2, c as V_s."""
     from hopper_mj.physics import compliance
     length, width = 0.04, 0.03
     k, c = trial.halfspace_rocking(shear_wave_speed_m_s=10.0, length_m=length, width_m=width,

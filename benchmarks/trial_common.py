@@ -1,0 +1,48 @@
+"""What the trials of benchmarks/ share: their command line, the gait of a per-step record,
+and writing their table."""
+
+from __future__ import annotations
+
+import argparse
+import math
+from typing import Any
+
+import numpy as np
+
+from hopper_core.metrics import gait_stretches
+from hopper_mj.engine.trajectory import TRANSIENT_TAU
+from hopper_mj.io import atomic_write_bytes
+
+MIN_DURATION_S = 0.1  # a few tens of periods after the 10-period transient
+
+
+def parse_args(doc: str, argv: list[str] | None) -> argparse.Namespace:
+    """--duration-s (default 2 s, above MIN_DURATION_S) and --out, the first line of ``doc``
+    as the description."""
+    ap = argparse.ArgumentParser(description=doc.splitlines()[0])
+    ap.add_argument("--duration-s", type=float, default=2.0)
+    ap.add_argument("--out", help="also write the table to this Markdown file")
+    args = ap.parse_args(argv)
+    if not args.duration_s > MIN_DURATION_S:
+        ap.error(f"--duration-s {args.duration_s:g}: give a duration above {MIN_DURATION_S:g} s "
+                 "(the gait is measured after a 10-period transient)")
+    return args
+
+
+def step_gait(tau: np.ndarray, gap_a: np.ndarray, x_m: np.ndarray, pitch_rad: np.ndarray,
+              contact: np.ndarray, omega_rad_s: float) -> dict[str, Any]:
+    """Speed (cm/s), gait_stretches and tilt amplitude (deg) of a record taken every step;
+    events from the contact's presence, so runs can differ by a period from the recorder's."""
+    takeoffs = tau[1:][contact[:-1] & ~contact[1:]]
+    touchdowns = tau[1:][~contact[:-1] & contact[1:]]
+    late = tau > TRANSIENT_TAU
+    return {"speed_cm_s": 100.0 * float(np.polyfit(tau[late] / omega_rad_s, x_m[late], 1)[0]),
+            **gait_stretches(tau, np.maximum(gap_a, 0.0), takeoffs, touchdowns),
+            "tilt_deg": math.degrees(math.sqrt(2.0 * np.mean(pitch_rad[late] ** 2)))}
+
+
+def finish(text: str, out: str | None) -> None:
+    """Print the table and, with ``out``, write it (atomically)."""
+    print(text)
+    if out:
+        atomic_write_bytes(out, text.encode())
