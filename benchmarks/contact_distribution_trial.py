@@ -29,6 +29,18 @@ sets the bed's solref (hopper_mj/physics/compliance.py). The trial measures thre
      rest become the half-space's (checked by redoing step 1 with the change installed);
    - landing on an edge or a corner (one to three corners): every row's K scaled by s_k and
      B by s_b, from 1/4 to 4 (an edge's contact strip has its own, unknown impedance).
+4. The contact's impedance d (solimp), which the bed's derivation does not fix. MuJoCo moves a
+   contact row as a1 = (1 - d) a0 + d a_ref (a0: the acceleration without the contact), so
+   with a solref whose free response is Lysmer's the contact is Lysmer's spring and dashpot
+   driven by (1 - d) of the applied force, the rest held rigidly (Modeling, "Solver
+   parameters": the sinkage at rest is (1 - d) of the spring's). Scanned towards Lysmer's own
+   forced response (d -> 0) with d = dmin = dmax, the solref keeping Lysmer's free response,
+   and impratio raised by (1 - d) / d against the default's, so that the friction rows are
+   regularised as they are at d = 0.9. On the base's four corner rows the
+   heave's effective impedance is not d (the rows share the body's inverse inertia), so the
+   solref is set from the heave measured at rest (:func:`set_impedance`), and the share of a
+   sustained load that reaches the spring is measured, not assumed. At d = 0.1 the stopped
+   base no longer comes to rest on four corners, so the scan stops at 0.2.
 Free joint, seed 0, the plane bed, the suction by the engine plugin "hopper.suction". The
 gait is measured as the air-inertia trial does (events from the contact's presence).
 """
@@ -58,6 +70,8 @@ V_S_M_S = (compliance.SHEAR_WAVE_SPEED_RANGE_M_S[0], compliance.SHEAR_WAVE_SPEED
            compliance.SHEAR_WAVE_SPEED_RANGE_M_S[1])  # the rest modes: ends and centre
 CENSUS_V_S_M_S = SHEAR_WAVE_SPEEDS_M_S + (compliance.SHEAR_WAVE_SPEED_RANGE_M_S[1],)
 """The census: the V_s scan of docs/validation.md, and the stiff end."""
+IMPEDANCES = (0.9, 0.5, 0.2)  # d = dmin = dmax; at 0.1 the stopped base does not rest on 4
+IMPEDANCE_V_S_M_S = (compliance.SHEAR_WAVE_SPEED_RANGE_M_S[0], compliance.SHEAR_WAVE_SPEED_M_S)
 EDGE_SCALES: tuple[tuple[float, float], ...] = ((4.0, 1.0), (0.25, 1.0), (1.0, 4.0),
                                                 (1.0, 0.25))  # (s_k, s_b) on edge landings
 
@@ -96,6 +110,10 @@ class ContactChange:
     def __init__(self, full: tuple[float, float] = (1.0, 1.0),
                  edge: tuple[float, float] = (1.0, 1.0)):
         self.full, self.edge = full, edge
+        self.label = ("none" if full == edge == (1.0, 1.0) else
+                      f"full contact: rocking s_k {full[0]:.3g}, s_b {full[1]:.3g}"
+                      if edge == (1.0, 1.0) else
+                      f"edges: K x {edge[0]:g}, B x {edge[1]:g}")
 
     def __call__(self, m: mujoco.MjModel, d: mujoco.MjData) -> None:
         n = d.ncon
@@ -114,25 +132,29 @@ class ContactChange:
             kbip[:, 1] *= self.edge[1]
         d.efc_aref[rows] = reference_acceleration(kbip, x, v)
 
+    def after_step(self, m: mujoco.MjModel, d: mujoco.MjData) -> None:
+        """Called with the forward of each new state; the impedance changes keep no state."""
 
-def plugin_hopper(substrate: str, voltage_v: float, v_s: float, seed: int | None = 0
-                  ) -> hopper_mj.Hopper:
-    """A Hopper whose model carries the suction plugin (mjcb_passive stays free)."""
+
+def plugin_hopper(substrate: str, voltage_v: float, v_s: float, seed: int | None = 0, *,
+                  impedance: float | None = None) -> hopper_mj.Hopper:
+    """A Hopper whose model carries the suction plugin (mjcb_passive stays free), its bed
+    contact at ``impedance`` (:func:`set_impedance`; None: the default model's)."""
     native.load_plugin()
     p = HopperParams(substrate=substrate, voltage_v=voltage_v, bed_shear_wave_speed_m_s=v_s)
     model = hbed.compile_spec(hm.build_spec(p, suction_plugin=True))
+    if impedance is not None:
+        set_impedance(model, p, impedance)
     return hopper_mj.Hopper(p, seed=seed, model=model)
 
 
-def rest_modes(v_s: float, change: ContactChange | None = None, *,
-               substrate: str = "poppy") -> dict[str, Any]:
-    """The stopped platform at rest on the bed, no suction: MuJoCo's heave and pitch as
-    one-dof oscillators (mass, stiffness, damping along a rigid motion e: e^T M e,
-    -e^T M dqacc/dq e, -e^T M dqacc/dqvel e) and the two analogs'; ``change`` installed as
-    mjcb_control. Pitch is the rotation about the underside's centre, so its mass is I_psi."""
-    hop = hopper_mj.Hopper(HopperParams(substrate=substrate, voltage_v=5.5,
-                                        bed_shear_wave_speed_m_s=v_s), seed=None)
-    m, d, p = hop.model, hop.data, hop.params
+def _rest_oscillators(hop: hopper_mj.Hopper, change: ContactChange | None = None
+                      ) -> dict[str, tuple[float, float, float]]:
+    """The stopped platform of ``hop`` at rest on the bed, no suction: its heave and its pitch
+    about the underside's centre as one-dof oscillators (mass, stiffness, damping) along the
+    rigid motion e: e^T M e, -e^T M dqacc/dq e, -e^T M dqacc/dqvel e; ``change`` installed as
+    mjcb_control."""
+    m, d = hop.model, hop.data
     d.ctrl[:] = 0.0
     d.qvel[:] = 0.0
     mujoco.set_mjcb_control(change)
@@ -173,10 +195,54 @@ def rest_modes(v_s: float, change: ContactChange | None = None, *,
     heave[DOF_Z] = 1.0
     pitch = np.zeros(nv)  # about y through the underside's centre: the origin moves too
     pitch[0], pitch[DOF_Z], pitch[DOF_PITCH] = org[2] - under[2], -(org[0] - under[0]), 1.0
-    mz, kz, cz = oscillator(heave)
-    i_psi, k_mj, c_mj = oscillator(pitch)
-    lys = compliance.lysmer_contact(length_m=p.platform_length_m, width_m=p.platform_width_m,
-                                    mass_kg=p.mass_kg, shear_wave_speed_m_s=v_s)
+    return {"heave": oscillator(heave), "pitch": oscillator(pitch)}
+
+
+def _lysmer(p: HopperParams) -> compliance.BedContact:
+    return compliance.lysmer_contact(length_m=p.platform_length_m, width_m=p.platform_width_m,
+                                     mass_kg=p.mass_kg,
+                                     shear_wave_speed_m_s=p.bed_shear_wave_speed_m_s)
+
+
+def set_impedance(m: mujoco.MjModel, p: HopperParams, impedance: float) -> None:
+    """The bed contact of ``m`` at impedance d = dmin = dmax, its solref chosen so that the
+    base's free heave at rest is Lysmer's spring and dashpot, and the friction rows
+    regularised as at the default (impratio x (1 - d) / d over (1 - d0) / d0, d0 =
+    compliance.MUJOCO_IMPEDANCE). On four corner rows the heave's effective impedance is not
+    d, so the solref is found from the heave measured on a model without the suction: its
+    damping goes as 1 / timeconst, its stiffness as 1 / (timeconst dampratio)^2."""
+    if not 0.0 < impedance < 1.0:
+        raise ValueError(f"impedance={impedance!r}: give a value in (0, 1)")
+    lys = _lysmer(p)
+    d0 = compliance.MUJOCO_IMPEDANCE
+    solref = (2.0 * p.mass_kg / lys.damping_n_s_m, lys.dampratio)
+    calibration = hm.build_model(p)  # no plugin: the suction's damping stays out
+    for model in (calibration, m):
+        for g in (model.geom("base").id, model.geom("bed").id):
+            model.geom_solimp[g][:2] = impedance
+            model.geom_solref[g] = solref
+        model.opt.impratio *= ((1.0 - impedance) / impedance) / ((1.0 - d0) / d0)
+    _, k, c = _rest_oscillators(hopper_mj.Hopper(p, seed=None, model=calibration))["heave"]
+    tc = solref[0] * c / lys.damping_n_s_m
+    zeta = solref[1] * math.sqrt(k / lys.stiffness_n_m) * solref[0] / tc
+    for g in (m.geom("base").id, m.geom("bed").id):
+        m.geom_solref[g] = (tc, zeta)
+
+
+def rest_modes(v_s: float, change: ContactChange | None = None, *,
+               substrate: str = "poppy", impedance: float | None = None) -> dict[str, Any]:
+    """MuJoCo's heave and pitch roots at rest (:func:`_rest_oscillators`) and the two
+    analogs' (1/s), with the springs and dashpots of pitch; the bed contact at
+    ``impedance`` (:func:`set_impedance`; None: the default model's)."""
+    p = HopperParams(substrate=substrate, voltage_v=5.5, bed_shear_wave_speed_m_s=v_s)
+    hop = hopper_mj.Hopper(p, seed=None)
+    if impedance is not None:
+        set_impedance(hop.model, p, impedance)
+        hop.reset(None)
+    osc = _rest_oscillators(hop, change)
+    mz, kz, cz = osc["heave"]
+    i_psi, k_mj, c_mj = osc["pitch"]
+    lys = _lysmer(p)
     k_psi, c_psi = halfspace_rocking(shear_wave_speed_m_s=v_s, length_m=p.platform_length_m,
                                      width_m=p.platform_width_m, inertia_kg_m2=i_psi)
     return {"v_s": v_s, "i_psi": i_psi,
@@ -186,15 +252,42 @@ def rest_modes(v_s: float, change: ContactChange | None = None, *,
             "mj_k_psi": k_mj, "mj_c_psi": c_mj, "k_psi": k_psi, "c_psi": c_psi}
 
 
+def load_sinkage_ratio(v_s: float, impedance: float | None, *, load_n: float = 0.05,
+                       substrate: str = "poppy") -> float:
+    """The stopped platform's extra sinkage under an added downward load at its centre of
+    mass (mean over the four corner rows), over Lysmer's F / k: 1 - d in MuJoCo's contact."""
+    p = HopperParams(substrate=substrate, voltage_v=5.5, bed_shear_wave_speed_m_s=v_s)
+    hop = hopper_mj.Hopper(p, seed=None)
+    m, d = hop.model, hop.data
+    if impedance is not None:
+        set_impedance(m, p, impedance)
+        hop.reset(None)
+    d.ctrl[:] = 0.0
+    d.qvel[:] = 0.0
+    settle = int(round(REST_SETTLE_S / m.opt.timestep))
+    sinkage = []
+    for load in (0.0, load_n):
+        d.xfrc_applied[1, 2] = -load
+        mujoco.mj_step(m, d, nstep=settle)
+        mujoco.mj_forward(m, d)
+        if d.ncon != 4:
+            raise RuntimeError(f"the loaded platform rests on {d.ncon} corners, not 4")
+        rows = [d.contact[i].efc_address for i in range(4)]
+        sinkage.append(float(np.mean(d.efc_margin[rows] - d.efc_pos[rows])))
+    return (sinkage[1] - sinkage[0]) / (load_n / _lysmer(p).stiffness_n_m)
+
+
 def halfspace_scales(modes: dict[str, Any]) -> tuple[float, float]:
     """(s_k, s_b) that turn MuJoCo's rocking in full contact into the half-space's."""
     return modes["k_psi"] / modes["mj_k_psi"], modes["c_psi"] / modes["mj_c_psi"]
 
 
-def run_case(substrate: str, voltage_v: float, v_s: float, change: ContactChange, *,
-             duration_s: float, seed: int = 0) -> dict[str, Any]:
-    """One 3D run with ``change`` installed: the gait and the census of corners in contact."""
-    hop = plugin_hopper(substrate, voltage_v, v_s, seed=seed)
+def run_case(substrate: str, voltage_v: float, v_s: float,
+             change: ContactChange, *, duration_s: float, seed: int = 0,
+             impedance: float | None = None) -> dict[str, Any]:
+    """One 3D run with ``change`` installed (and the bed contact at ``impedance``): the gait
+    and the census of corners in contact."""
+    hop = plugin_hopper(substrate, voltage_v, v_s, seed=seed, impedance=impedance)
     m, d, p = hop.model, hop.data, hop.params
     n = int(round(duration_s / m.opt.timestep))
     omega, a = p.omega_rad_s, p.amplitude_m
@@ -205,6 +298,7 @@ def run_case(substrate: str, voltage_v: float, v_s: float, change: ContactChange
         for i in range(n):
             mujoco.mj_step(m, d)
             gap = hop.gap_m  # the Stepper notices the step: one mj_forward for the new state
+            change.after_step(m, d)
             tau[i], gap_a[i], x_m[i] = omega * d.time, gap / a, d.qpos[0]
             pitch[i], corners[i] = hop.pitch_rad, d.ncon  # ncon of that forward
     finally:
@@ -212,7 +306,8 @@ def run_case(substrate: str, voltage_v: float, v_s: float, change: ContactChange
     late = tau > TRANSIENT_TAU
     share = np.bincount(np.minimum(corners[late], 4), minlength=5) / np.count_nonzero(late)
     return {"substrate": substrate, "voltage_v": voltage_v, "v_s": v_s,
-            "full": change.full, "edge": change.edge, "share": share,
+            "change": change.label if impedance is None else f"impedance d {impedance:g}",
+            "share": share,
             **step_gait(tau, gap_a, x_m, pitch, corners > 0, omega)}
 
 
@@ -222,17 +317,17 @@ def _roots(pair: tuple[complex, complex]) -> str:
 
 def _run_row(r: dict[str, Any]) -> str:
     share = " / ".join(f"{s:.3f}" for s in r["share"])
-    return (f"| {r['substrate']} | {r['v_s']:g} | ({r['full'][0]:.3g}, {r['full'][1]:.3g}) | "
-            f"({r['edge'][0]:g}, {r['edge'][1]:g}) | {share} | {r['speed_cm_s']:.1f} | "
-            f"{r['period1_periods']} | {r['period1_max_apex_a']:.2f} | {r['period2_periods']} | "
-            f"{r['hops_per_period']:.2f} | {r['tilt_deg']:.2f} | "
+    return (f"| {r['substrate']} | {r['v_s']:g} | {r['change']} | {share} | "
+            f"{r['speed_cm_s']:.1f} | {r['period1_periods']} | {r['period1_max_apex_a']:.2f} | "
+            f"{r['period2_periods']} | {r['hops_per_period']:.2f} | {r['tilt_deg']:.2f} | "
             f"{'yes' if o2_holds(r) else 'no'} |")
 
 
 def markdown(modes: list[dict[str, Any]], checked: list[dict[str, Any]],
-             census: list[dict[str, Any]], changed: list[dict[str, Any]], duration_s: float,
-             command: str) -> str:
-    out = [f"# The contact's distribution over the base: a trial\n\nGenerated by `{command}` "
+             census: list[dict[str, Any]], changed: list[dict[str, Any]],
+             impedance_rest: list[dict[str, Any]], impedance_runs: list[dict[str, Any]],
+             duration_s: float, command: str) -> str:
+    out = [f"# The bed's contact over the base: a trial\n\nGenerated by `{command}` "
            "(method in its docstring); the reading is in docs/validation_reading.md.\n",
            "## At rest: heave and rocking on the bed\n",
            "Roots (slow / fast, 1/s) of the stopped platform's heave and pitch on poppy seeds. "
@@ -248,20 +343,37 @@ def markdown(modes: list[dict[str, Any]], checked: list[dict[str, Any]],
                    f"{_roots(mo['lysmer_heave'])} | {_roots(mo['mj_pitch'])} | "
                    f"{_roots(mo['halfspace_pitch'])} | {mo['mj_k_psi']:.3g} / {mo['k_psi']:.3g}"
                    f" | {mo['mj_c_psi']:.3g} / {mo['c_psi']:.3g} | {_roots(ch['mj_pitch'])} |")
-    head = ("| bed | V_s (m/s) | full (s_k, s_b) | edge (s_k, s_b) | corners 0 / 1 / 2 / 3 / 4 "
-            "| speed (cm/s) | one-period run (periods) | its highest hop (A) | two-period run "
-            "| hops per period | tilt (deg) | O2 |")
+    head = ("| bed | V_s (m/s) | change | corners 0 / 1 / 2 / 3 / 4 | speed (cm/s) | "
+            "one-period run (periods) | its highest hop (A) | two-period run | hops per period "
+            "| tilt (deg) | O2 |")
     out += ["", "## At 5.5 V: how the bed holds the base\n",
             f"{duration_s:g} s, free joint, seed 0, the default model. Share of the recorded "
             "steps after the transient with 0, 1, 2, 3 and 4 corners in contact, then the gait "
             "and O2's criterion on the run (a one-period run of >= 10 periods within 2 A).\n",
-            head, "|---" * 12 + "|"]
+            head, "|---" * 11 + "|"]
     out += [_run_row(r) for r in census]
     out += ["", "## At 5.5 V and the default bed: the contact changed\n",
-            "full (s_k, s_b): the rocking in full contact scaled to the half-space's (the "
-            "rest roots' last column); edge (s_k, s_b): K and B on one to three corners. "
-            "Columns as above.\n", head, "|---" * 12 + "|"]
+            "Full contact: the rocking scaled to the half-space's (the rest roots' last "
+            "column); edges: K and B scaled on one to three corners. Columns as above.\n",
+            head, "|---" * 11 + "|"]
     out += [_run_row(r) for r in changed]
+    out += ["", "## The contact's impedance d\n",
+            "At rest on poppy seeds at the default bed: MuJoCo's heave roots (slow / fast, "
+            "1/s; Lysmer's: " + _roots(modes[1]["lysmer_heave"]) + ") and the extra sinkage "
+            "under an added 0.05 N at the centre of mass over Lysmer's F / k: the share of a "
+            "sustained load that reaches the spring. 0.9 (default) is the default model "
+            "(dmin 0.9, dmax 0.95, the solref of compliance.py); the others have d = dmin = "
+            "dmax and the solref of set_impedance.\n",
+            "| impedance d | heave: MuJoCo | sinkage / (F / k) | 1 - d |", "|---" * 4 + "|"]
+    for r in impedance_rest:
+        label = "0.9 (default)" if r["impedance"] is None else f"{r['impedance']:g}"
+        one_minus = 1.0 - (compliance.MUJOCO_IMPEDANCE if r["impedance"] is None
+                           else r["impedance"])
+        out.append(f"| {label} | {_roots(r['mj_heave'])} | {r['sinkage_ratio']:.3f} | "
+                   f"{one_minus:.3g} |")
+    out += ["", "At 5.5 V, the bed at the soft end and the centre. Columns as above.\n", head,
+            "|---" * 11 + "|"]
+    out += [_run_row(r) for r in impedance_runs]
     return "\n".join(out) + "\n"
 
 
@@ -270,7 +382,8 @@ def main(argv: list[str] | None = None) -> None:
     modes = [rest_modes(v) for v in V_S_M_S]
     checked = [rest_modes(mo["v_s"], ContactChange(full=halfspace_scales(mo))) for mo in modes]
     centre = modes[1]
-    plans = [("census", v, ContactChange()) for v in CENSUS_V_S_M_S]
+    plans: list[tuple[str, float, ContactChange]] = [
+        ("census", v, ContactChange()) for v in CENSUS_V_S_M_S]
     plans.append(("changed", centre["v_s"], ContactChange(full=halfspace_scales(centre))))
     plans += [("changed", centre["v_s"], ContactChange(edge=e)) for e in EDGE_SCALES]
     runs: dict[str, list[dict[str, Any]]] = {"census": [], "changed": []}
@@ -279,13 +392,28 @@ def main(argv: list[str] | None = None) -> None:
             t0 = time.perf_counter()
             r = run_case(substrate, 5.5, v_s, change, duration_s=args.duration_s)
             runs[kind].append(r)
-            print(f"  {substrate} V_s {v_s:g} full {change.full} edge {change.edge}: "
+            print(f"  {substrate} V_s {v_s:g}, change {change.label}: "
                   f"{r['period1_periods']} one-period, {time.perf_counter() - t0:.1f} s",
                   flush=True)
+    impedance_rest = [{"impedance": imp, "mj_heave": rest_modes(centre["v_s"],
+                                                                impedance=imp)["mj_heave"],
+                       "sinkage_ratio": load_sinkage_ratio(centre["v_s"], imp)}
+                      for imp in (None, *IMPEDANCES)]
+    impedance_runs = []
+    for substrate in ("poppy", "millet"):
+        for v_s in IMPEDANCE_V_S_M_S:
+            for imp in IMPEDANCES:
+                t0 = time.perf_counter()
+                r = run_case(substrate, 5.5, v_s, ContactChange(), duration_s=args.duration_s,
+                             impedance=imp)
+                impedance_runs.append(r)
+                print(f"  {substrate} V_s {v_s:g}, impedance {imp:g}: "
+                      f"{r['period1_periods']} one-period, {time.perf_counter() - t0:.1f} s",
+                      flush=True)
     command = "python benchmarks/contact_distribution_trial.py" + (
         f" --out {args.out}" if args.out else "")
-    finish(markdown(modes, checked, runs["census"], runs["changed"], args.duration_s, command),
-           args.out)
+    finish(markdown(modes, checked, runs["census"], runs["changed"], impedance_rest,
+                    impedance_runs, args.duration_s, command), args.out)
 
 
 if __name__ == "__main__":

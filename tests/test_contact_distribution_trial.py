@@ -77,3 +77,18 @@ def test_duration_is_checked(trial, capsys):
     with pytest.raises(SystemExit):
         trial.main(["--duration-s", "0.05"])
     assert "--duration-s 0.05" in capsys.readouterr().err
+
+
+
+def test_set_impedance_keeps_lysmers_free_heave_and_passes_more_load(trial):
+    """At d = 0.5 the stopped base heaves with Lysmer's roots (the solref found from the
+    measured heave), and more of a sustained load reaches the spring than at the default
+    (where the four corner rows hold ~97 % of it rigidly)."""
+    mo = trial.rest_modes(12.6, impedance=0.5)
+    for got, want in zip(mo["mj_heave"], mo["lysmer_heave"], strict=True):
+        assert got.real == pytest.approx(want.real, rel=1e-3)
+    default = trial.load_sinkage_ratio(12.6, None)
+    soft = trial.load_sinkage_ratio(12.6, 0.5)
+    assert 0.0 < default < 0.1 < soft < 1.0
+    with pytest.raises(ValueError, match="impedance=1.5"):
+        trial.set_impedance(None, None, 1.5)
