@@ -53,7 +53,7 @@ from typing import Any
 
 import mujoco
 import numpy as np
-from trial_common import finish, parse_args, step_gait
+from trial_common import check_run, finish, parse_args, step_gait
 
 import hopper_mj
 from hopper_mj.engine.trajectory import TRANSIENT_TAU
@@ -131,9 +131,6 @@ class ContactChange:
             kbip[:, 0] *= self.edge[0]
             kbip[:, 1] *= self.edge[1]
         d.efc_aref[rows] = reference_acceleration(kbip, x, v)
-
-    def after_step(self, m: mujoco.MjModel, d: mujoco.MjData) -> None:
-        """Called with the forward of each new state; the impedance changes keep no state."""
 
 
 def plugin_hopper(substrate: str, voltage_v: float, v_s: float, seed: int | None = 0, *,
@@ -298,16 +295,16 @@ def run_case(substrate: str, voltage_v: float, v_s: float,
         for i in range(n):
             mujoco.mj_step(m, d)
             gap = hop.gap_m  # the Stepper notices the step: one mj_forward for the new state
-            change.after_step(m, d)
             tau[i], gap_a[i], x_m[i] = omega * d.time, gap / a, d.qpos[0]
             pitch[i], corners[i] = hop.pitch_rad, d.ncon  # ncon of that forward
     finally:
         mujoco.set_mjcb_control(None)
+    label = change.label if impedance is None else f"impedance d {impedance:g}"
+    check_run(d, f"{substrate} at {voltage_v:g} V, V_s {v_s:g} m/s, change {label}")
     late = tau > TRANSIENT_TAU
     share = np.bincount(np.minimum(corners[late], 4), minlength=5) / np.count_nonzero(late)
     return {"substrate": substrate, "voltage_v": voltage_v, "v_s": v_s,
-            "change": change.label if impedance is None else f"impedance d {impedance:g}",
-            "share": share,
+            "change": label, "share": share,
             **step_gait(tau, gap_a, x_m, pitch, corners > 0, omega)}
 
 
