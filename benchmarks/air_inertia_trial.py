@@ -33,11 +33,10 @@ from __future__ import annotations
 import time
 from typing import Any
 
-import mujoco
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spl
-from trial_common import check_run, finish, parse_args, step_gait
+from trial_common import finish, parse_args, step_gait
 
 import hopper_mj
 from hopper_mj.physics.params import HopperParams
@@ -96,11 +95,10 @@ def run_case(substrate: str, voltage_v: float, strength: float, floor_a: float, 
                 f[DOF_Z] = 0.5 * (kz * vz**2 - kt * (wx**2 + wyr**2)) / g**2
                 f[DOF_ROLL] = kt * vz * wx / g**2
                 f[DOF_PITCH] = kt * vz * wyr / g**2
-            mujoco.mj_step(m, d)
+            hop.step()  # raises SimulationDiverged, naming the time, if it goes unstable
             gap = hop.gap_m  # the Stepper notices the step: one mj_forward for the new state
             tau[i], gap_a[i], x_m[i] = omega * d.time, gap / a, d.qpos[0]
             pitch[i], contact[i] = hop.pitch_rad, d.ncon > 0  # ncon of that forward
-    check_run(d, f"{substrate} at {voltage_v:g} V, strength {strength:g}, g_0 {floor_a:g} A")
     return {"substrate": substrate, "voltage_v": voltage_v, "strength": strength,
             "floor_a": floor_a, "added_mass_at_a": kz / a / p.mass_kg if kz else 0.0,
             **step_gait(tau, gap_a, x_m, pitch, contact, omega)}

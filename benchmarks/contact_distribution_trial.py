@@ -47,13 +47,14 @@ gait is measured as the air-inertia trial does (events from the contact's presen
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 from typing import Any
 
 import mujoco
 import numpy as np
-from trial_common import check_run, finish, parse_args, step_gait
+from trial_common import finish, parse_args, step_gait
 
 import hopper_mj
 from hopper_mj.engine.trajectory import TRANSIENT_TAU
@@ -96,6 +97,11 @@ def roots(mass: float, damping: float, stiffness: float) -> tuple[complex, compl
     return ((-damping + disc**0.5) / (2.0 * mass), (-damping - disc**0.5) / (2.0 * mass))
 
 
+def normal_rows(d: mujoco.MjData) -> np.ndarray:
+    """The efc rows of the contacts' normal directions (each contact's first row)."""
+    return np.array([d.contact[i].efc_address for i in range(d.ncon)], dtype=int)
+
+
 def reference_acceleration(kbip: np.ndarray, x: np.ndarray, v: np.ndarray) -> np.ndarray:
     """MuJoCo's a_ref of contact rows, -B v - K d x, from their efc_KBIP rows, penetrations
     x (efc_pos - efc_margin) and velocities v."""
@@ -119,7 +125,7 @@ class ContactChange:
         n = d.ncon
         if n == 0 or (n == 4 and self.full == (1.0, 1.0)) or (n < 4 and self.edge == (1.0, 1.0)):
             return
-        rows = np.array([d.contact[i].efc_address for i in range(n)])  # the normal rows
+        rows = normal_rows(d)
         kbip = d.efc_KBIP[rows].copy()
         x = d.efc_pos[rows] - d.efc_margin[rows]
         v = d.efc_vel[rows]
@@ -145,6 +151,30 @@ def plugin_hopper(substrate: str, voltage_v: float, v_s: float, seed: int | None
     return hopper_mj.Hopper(p, seed=seed, model=model)
 
 
+def settle(hop: hopper_mj.Hopper) -> None:
+    """REST_SETTLE_S of plain mj_step (no callback installed: no suction), then one forward;
+    raises unless the base then rests on its four corners."""
+    m, d = hop.model, hop.data
+    mujoco.mj_step(m, d, nstep=int(round(REST_SETTLE_S / m.opt.timestep)))
+    mujoco.mj_forward(m, d)
+    if d.ncon != 4:
+        raise RuntimeError(f"the stopped platform rests on {d.ncon} corners, not 4")
+
+
+def stopped_hopper(v_s: float, impedance: float | None, substrate: str = "poppy"
+                   ) -> hopper_mj.Hopper:
+    """The default hopper (no suction plugin) at V_s, its bed contact at ``impedance``
+    (:func:`set_impedance`; None: the default model's), started from rest, rotor stopped."""
+    p = HopperParams(substrate=substrate, voltage_v=5.5, bed_shear_wave_speed_m_s=v_s)
+    hop = hopper_mj.Hopper(p, seed=None)
+    if impedance is not None:
+        set_impedance(hop.model, p, impedance)
+        hop.reset(None)
+    hop.data.ctrl[:] = 0.0
+    hop.data.qvel[:] = 0.0
+    return hop
+
+
 def _rest_oscillators(hop: hopper_mj.Hopper, change: ContactChange | None = None
                       ) -> dict[str, tuple[float, float, float]]:
     """The stopped platform of ``hop`` at rest on the bed, no suction: its heave and its pitch
@@ -155,10 +185,8 @@ def _rest_oscillators(hop: hopper_mj.Hopper, change: ContactChange | None = None
     d.ctrl[:] = 0.0
     d.qvel[:] = 0.0
     mujoco.set_mjcb_control(change)
-    try:  # plain mj_step, no callback installed: no suction
-        mujoco.mj_step(m, d, nstep=int(round(REST_SETTLE_S / m.opt.timestep)))
-        if d.ncon != 4:
-            raise RuntimeError(f"the stopped platform rests on {d.ncon} corners, not 4")
+    try:
+        settle(hop)
         q0, v0, nv = d.qpos.copy(), d.qvel.copy(), m.nv
 
         def qacc(dq: np.ndarray, dv: np.ndarray) -> np.ndarray:
@@ -201,29 +229,40 @@ def _lysmer(p: HopperParams) -> compliance.BedContact:
                                      shear_wave_speed_m_s=p.bed_shear_wave_speed_m_s)
 
 
+def _impedance_settings(model: mujoco.MjModel, impedance: float,
+                        solref: tuple[float, float]) -> None:
+    """solimp d = dmin = dmax and ``solref`` on the bed contact's two geoms, impratio raised
+    by (1 - d) / d over the default's (1 - d0) / d0."""
+    for g in (model.geom("base").id, model.geom("bed").id):
+        model.geom_solimp[g][:2] = impedance
+        model.geom_solref[g] = solref
+    d0 = compliance.MUJOCO_IMPEDANCE
+    model.opt.impratio *= ((1.0 - impedance) / impedance) / ((1.0 - d0) / d0)
+
+
+@functools.cache
+def _calibrated_solref(p: HopperParams, impedance: float) -> tuple[float, float]:
+    """The solref that gives the base at ``impedance`` Lysmer's free heave, found from the
+    heave measured at rest on a model without the suction (once per params and d)."""
+    lys = _lysmer(p)
+    first = (2.0 * p.mass_kg / lys.damping_n_s_m, lys.dampratio)
+    calibration = hm.build_model(p)  # no plugin: the suction's damping stays out
+    _impedance_settings(calibration, impedance, first)
+    _, k, c = _rest_oscillators(hopper_mj.Hopper(p, seed=None, model=calibration))["heave"]
+    tc = first[0] * c / lys.damping_n_s_m
+    return tc, first[1] * math.sqrt(k / lys.stiffness_n_m) * first[0] / tc
+
+
 def set_impedance(m: mujoco.MjModel, p: HopperParams, impedance: float) -> None:
     """The bed contact of ``m`` at impedance d = dmin = dmax, its solref chosen so that the
     base's free heave at rest is Lysmer's spring and dashpot, and the friction rows
     regularised as at the default (impratio x (1 - d) / d over (1 - d0) / d0, d0 =
     compliance.MUJOCO_IMPEDANCE). On four corner rows the heave's effective impedance is not
-    d, so the solref is found from the heave measured on a model without the suction: its
-    damping goes as 1 / timeconst, its stiffness as 1 / (timeconst dampratio)^2."""
+    d, so the solref is found from the measured heave: its damping goes as 1 / timeconst,
+    its stiffness as 1 / (timeconst dampratio)^2."""
     if not 0.0 < impedance < 1.0:
         raise ValueError(f"impedance={impedance!r}: give a value in (0, 1)")
-    lys = _lysmer(p)
-    d0 = compliance.MUJOCO_IMPEDANCE
-    solref = (2.0 * p.mass_kg / lys.damping_n_s_m, lys.dampratio)
-    calibration = hm.build_model(p)  # no plugin: the suction's damping stays out
-    for model in (calibration, m):
-        for g in (model.geom("base").id, model.geom("bed").id):
-            model.geom_solimp[g][:2] = impedance
-            model.geom_solref[g] = solref
-        model.opt.impratio *= ((1.0 - impedance) / impedance) / ((1.0 - d0) / d0)
-    _, k, c = _rest_oscillators(hopper_mj.Hopper(p, seed=None, model=calibration))["heave"]
-    tc = solref[0] * c / lys.damping_n_s_m
-    zeta = solref[1] * math.sqrt(k / lys.stiffness_n_m) * solref[0] / tc
-    for g in (m.geom("base").id, m.geom("bed").id):
-        m.geom_solref[g] = (tc, zeta)
+    _impedance_settings(m, impedance, _calibrated_solref(p, impedance))
 
 
 def rest_modes(v_s: float, change: ContactChange | None = None, *,
@@ -231,11 +270,8 @@ def rest_modes(v_s: float, change: ContactChange | None = None, *,
     """MuJoCo's heave and pitch roots at rest (:func:`_rest_oscillators`) and the two
     analogs' (1/s), with the springs and dashpots of pitch; the bed contact at
     ``impedance`` (:func:`set_impedance`; None: the default model's)."""
-    p = HopperParams(substrate=substrate, voltage_v=5.5, bed_shear_wave_speed_m_s=v_s)
-    hop = hopper_mj.Hopper(p, seed=None)
-    if impedance is not None:
-        set_impedance(hop.model, p, impedance)
-        hop.reset(None)
+    hop = stopped_hopper(v_s, impedance, substrate)
+    p = hop.params
     osc = _rest_oscillators(hop, change)
     mz, kz, cz = osc["heave"]
     i_psi, k_mj, c_mj = osc["pitch"]
@@ -253,25 +289,15 @@ def load_sinkage_ratio(v_s: float, impedance: float | None, *, load_n: float = 0
                        substrate: str = "poppy") -> float:
     """The stopped platform's extra sinkage under an added downward load at its centre of
     mass (mean over the four corner rows), over Lysmer's F / k: 1 - d in MuJoCo's contact."""
-    p = HopperParams(substrate=substrate, voltage_v=5.5, bed_shear_wave_speed_m_s=v_s)
-    hop = hopper_mj.Hopper(p, seed=None)
-    m, d = hop.model, hop.data
-    if impedance is not None:
-        set_impedance(m, p, impedance)
-        hop.reset(None)
-    d.ctrl[:] = 0.0
-    d.qvel[:] = 0.0
-    settle = int(round(REST_SETTLE_S / m.opt.timestep))
+    hop = stopped_hopper(v_s, impedance, substrate)
+    d = hop.data
     sinkage = []
     for load in (0.0, load_n):
         d.xfrc_applied[1, 2] = -load
-        mujoco.mj_step(m, d, nstep=settle)
-        mujoco.mj_forward(m, d)
-        if d.ncon != 4:
-            raise RuntimeError(f"the loaded platform rests on {d.ncon} corners, not 4")
-        rows = [d.contact[i].efc_address for i in range(4)]
+        settle(hop)
+        rows = normal_rows(d)
         sinkage.append(float(np.mean(d.efc_margin[rows] - d.efc_pos[rows])))
-    return (sinkage[1] - sinkage[0]) / (load_n / _lysmer(p).stiffness_n_m)
+    return (sinkage[1] - sinkage[0]) / (load_n / _lysmer(hop.params).stiffness_n_m)
 
 
 def halfspace_scales(modes: dict[str, Any]) -> tuple[float, float]:
@@ -292,15 +318,15 @@ def run_case(substrate: str, voltage_v: float, v_s: float,
     corners = np.empty(n, dtype=int)
     mujoco.set_mjcb_control(change)
     try:
-        for i in range(n):
-            mujoco.mj_step(m, d)
-            gap = hop.gap_m  # the Stepper notices the step: one mj_forward for the new state
-            tau[i], gap_a[i], x_m[i] = omega * d.time, gap / a, d.qpos[0]
-            pitch[i], corners[i] = hop.pitch_rad, d.ncon  # ncon of that forward
+        with hop.suction():  # the plugin applies the suction: the callback stands down
+            for i in range(n):
+                hop.step()  # raises SimulationDiverged, naming the time, if it goes unstable
+                gap = hop.gap_m  # one mj_forward for the new state
+                tau[i], gap_a[i], x_m[i] = omega * d.time, gap / a, d.qpos[0]
+                pitch[i], corners[i] = hop.pitch_rad, d.ncon  # ncon of that forward
     finally:
         mujoco.set_mjcb_control(None)
     label = change.label if impedance is None else f"impedance d {impedance:g}"
-    check_run(d, f"{substrate} at {voltage_v:g} V, V_s {v_s:g} m/s, change {label}")
     late = tau > TRANSIENT_TAU
     share = np.bincount(np.minimum(corners[late], 4), minlength=5) / np.count_nonzero(late)
     return {"substrate": substrate, "voltage_v": voltage_v, "v_s": v_s,
@@ -379,38 +405,29 @@ def main(argv: list[str] | None = None) -> None:
     modes = [rest_modes(v) for v in V_S_M_S]
     checked = [rest_modes(mo["v_s"], ContactChange(full=halfspace_scales(mo))) for mo in modes]
     centre = modes[1]
-    plans: list[tuple[str, float, ContactChange]] = [
-        ("census", v, ContactChange()) for v in CENSUS_V_S_M_S]
-    plans.append(("changed", centre["v_s"], ContactChange(full=halfspace_scales(centre))))
-    plans += [("changed", centre["v_s"], ContactChange(edge=e)) for e in EDGE_SCALES]
-    runs: dict[str, list[dict[str, Any]]] = {"census": [], "changed": []}
+    plans: list[tuple[str, float, ContactChange, float | None]] = [
+        ("census", v, ContactChange(), None) for v in CENSUS_V_S_M_S]
+    plans.append(("changed", centre["v_s"], ContactChange(full=halfspace_scales(centre)), None))
+    plans += [("changed", centre["v_s"], ContactChange(edge=e), None) for e in EDGE_SCALES]
+    plans += [("impedance", v, ContactChange(), imp)
+              for v in IMPEDANCE_V_S_M_S for imp in IMPEDANCES]
+    runs: dict[str, list[dict[str, Any]]] = {"census": [], "changed": [], "impedance": []}
     for substrate in ("poppy", "millet"):
-        for kind, v_s, change in plans:
+        for kind, v_s, change, imp in plans:
             t0 = time.perf_counter()
-            r = run_case(substrate, 5.5, v_s, change, duration_s=args.duration_s)
+            r = run_case(substrate, 5.5, v_s, change, duration_s=args.duration_s,
+                         impedance=imp)
             runs[kind].append(r)
-            print(f"  {substrate} V_s {v_s:g}, change {change.label}: "
-                  f"{r['period1_periods']} one-period, {time.perf_counter() - t0:.1f} s",
-                  flush=True)
+            print(f"  {substrate} V_s {v_s:g}, {r['change']}: {r['period1_periods']} "
+                  f"one-period, {time.perf_counter() - t0:.1f} s", flush=True)
     impedance_rest = [{"impedance": imp, "mj_heave": rest_modes(centre["v_s"],
                                                                 impedance=imp)["mj_heave"],
                        "sinkage_ratio": load_sinkage_ratio(centre["v_s"], imp)}
                       for imp in (None, *IMPEDANCES)]
-    impedance_runs = []
-    for substrate in ("poppy", "millet"):
-        for v_s in IMPEDANCE_V_S_M_S:
-            for imp in IMPEDANCES:
-                t0 = time.perf_counter()
-                r = run_case(substrate, 5.5, v_s, ContactChange(), duration_s=args.duration_s,
-                             impedance=imp)
-                impedance_runs.append(r)
-                print(f"  {substrate} V_s {v_s:g}, impedance {imp:g}: "
-                      f"{r['period1_periods']} one-period, {time.perf_counter() - t0:.1f} s",
-                      flush=True)
     command = "python benchmarks/contact_distribution_trial.py" + (
         f" --out {args.out}" if args.out else "")
     finish(markdown(modes, checked, runs["census"], runs["changed"], impedance_rest,
-                    impedance_runs, args.duration_s, command), args.out)
+                    runs["impedance"], args.duration_s, command), args.out)
 
 
 if __name__ == "__main__":

@@ -7,11 +7,9 @@ import argparse
 import math
 from typing import Any
 
-import mujoco
 import numpy as np
 
 from hopper_core.metrics import gait_stretches
-from hopper_mj.engine.stepper import warning_counts
 from hopper_mj.engine.trajectory import TRANSIENT_TAU
 from hopper_mj.io import atomic_write_bytes
 
@@ -29,15 +27,6 @@ def parse_args(doc: str, argv: list[str] | None) -> argparse.Namespace:
         ap.error(f"--duration-s {args.duration_s:g}: give a duration above {MIN_DURATION_S:g} s "
                  "(the gait is measured after a 10-period transient)")
     return args
-
-
-def check_run(d: mujoco.MjData, what: str) -> None:
-    """Raise if MuJoCo warned during the run (an instability) or the state is not finite."""
-    warned = warning_counts(d)
-    if warned or not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
-        raise RuntimeError(f"{what}: MuJoCo warned {warned or 'nothing'} and the state is "
-                           f"{'finite' if np.isfinite(d.qpos).all() else 'not finite'} at "
-                           f"t = {d.time:.4g} s; the run is unstable: try a smaller timestep")
 
 
 def step_gait(tau: np.ndarray, gap_a: np.ndarray, x_m: np.ndarray, pitch_rad: np.ndarray,

@@ -93,14 +93,3 @@ def test_set_impedance_keeps_lysmers_free_heave_and_passes_more_load(trial):
     with pytest.raises(ValueError, match="impedance=1.5"):
         trial.set_impedance(None, None, 1.5)
 
-
-def test_an_unstable_run_is_an_error(load_benchmark):
-    """A run in which MuJoCo warned stops with the case and what to change."""
-    common = load_benchmark("trial_common")
-    m = mujoco.MjModel.from_xml_string("<mujoco><worldbody><body><freejoint/><geom size='1'/>"
-                                       "</body></worldbody></mujoco>")
-    d = mujoco.MjData(m)
-    common.check_run(d, "the case")  # no warning: nothing raised
-    d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number = 1
-    with pytest.raises(RuntimeError, match="the case: MuJoCo warned .*BADQACC.*smaller timestep"):
-        common.check_run(d, "the case")
