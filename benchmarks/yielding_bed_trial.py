@@ -296,6 +296,7 @@ TITLES = ("The law across the bed's stiffness, 5.5 V",
           "Its parts, at the default bed (V_s 12.6 m/s), 5.5 V",
           "3 V, cornmeal and the other seeds, at the default bed")
 O1_SPEED_CM_S = 30.0  # the paper's speed on poppy seeds at 5.5 V (O1)
+STIFF_TIMECONST_S = 2.5e-5  # issue 12's stability target: flat down to this bed time constant
 
 
 def cases() -> list[tuple[int, str, float, float, int, dict[str, Any]]]:
@@ -308,11 +309,22 @@ def cases() -> list[tuple[int, str, float, float, int, dict[str, Any]]]:
         out += [(1, sub, 5.5, centre, 0, law) for law in (
             {"friction_angle_deg": None}, {"friction_angle_deg": 26.0},
             {"points_per_side": 2}, {"points_per_side": 16},
-            {"friction_speed_m_s": 0.01, "timestep_s": 1e-5}, {"friction_speed_m_s": 0.1})]
+            {"timestep_s": 1e-5}, {"friction_speed_m_s": 0.01, "timestep_s": 1e-5},
+            {"friction_speed_m_s": 0.1})]
     out += [(2, sub, 3.0, centre, 0, {}) for sub in ("poppy", "cornmeal", "millet")]
     out += [(2, "cornmeal", 5.5, centre, 0, {})]
     out += [(2, "poppy", 5.5, v, seed, {}) for v in (centre, hi) for seed in (1, 2)]
+    out += [(2, "poppy", 5.5, stiffest_v_s(), seed, {}) for seed in (0, 1, 2)]
     return out
+
+
+def stiffest_v_s() -> float:
+    """The V_s whose Lysmer solref time constant is issue 12's stiffest, STIFF_TIMECONST_S
+    (the time constant goes as 1 / V_s)."""
+    p = HopperParams()
+    tc = compliance.lysmer_contact(length_m=p.platform_length_m, width_m=p.platform_width_m,
+                                   mass_kg=p.mass_kg).timeconst_s
+    return round(compliance.SHEAR_WAVE_SPEED_M_S * tc / STIFF_TIMECONST_S, 1)
 
 
 def alpha_x_for_o1(at_default: dict[str, Any], duration_s: float) -> list[dict[str, Any]]:
@@ -354,13 +366,16 @@ def markdown(tables: list[list[dict[str, Any]]], fits: list[dict[str, Any]],
                    f"{r['period1_max_apex_a']:.2f} | {r['tilt_deg']:.2f} | "
                    f"{'yes' if o2_holds(r) else 'no'} |")
     if len(fits) == 1:
-        out.append(f"\nAt alpha_x = 0 the law is slower than {O1_SPEED_CM_S:g} cm/s: no "
-                   "alpha_x >= 0 meets O1.")
+        within = abs(fits[0]["speed_cm_s"] / O1_SPEED_CM_S - 1.0) <= 0.1
+        out.append(f"\nAt alpha_x = 0 the law is slower than {O1_SPEED_CM_S:g} cm/s, so no "
+                   "alpha_x >= 0 reaches it; O1's criterion (within 10 %) "
+                   + ("holds" if within else "fails") + " at alpha_x = 0.")
     out.append("")
     seeds = [r for r in tables[0] + tables[2] if r["substrate"] == "poppy"
-             and r["voltage_v"] == 5.5 and r["v_s"] in (compliance.SHEAR_WAVE_SPEED_M_S,
-                                                        compliance.SHEAR_WAVE_SPEED_RANGE_M_S[1])]
-    out.append("Poppy seeds at 5.5 V, seeds 0-2, tilt amplitude (deg): "
+             and r["voltage_v"] == 5.5 and r["v_s"] >= compliance.SHEAR_WAVE_SPEED_M_S]
+    out.append(f"Poppy seeds at 5.5 V, seeds 0-2, from the default bed to V_s {stiffest_v_s():g} "
+               f"m/s (Lysmer's solref time constant {STIFF_TIMECONST_S:g} s), tilt amplitude "
+               "(deg): "
                + "; ".join(f"V_s {r['v_s']:g} seed {r['seed']}: {r['tilt_deg']:.2f}"
                            for r in sorted(seeds, key=lambda r: (r["v_s"], r["seed"]))) + ".")
     return "\n".join(out) + "\n"
