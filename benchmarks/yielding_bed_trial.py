@@ -151,14 +151,17 @@ class YieldingBed:
             ij = np.clip(ij, 0, np.array(self.depth.shape) - 1)
         return ij[:, 0], ij[:, 1]
 
+    def lowest_z_m(self, d: mujoco.MjData) -> float:
+        """World z of the points' lowest (one of the grid's corners: the base is flat)."""
+        xmat = d.geom_xmat[self.geom]
+        return float(d.geom_xpos[self.geom][2] + self.local[0, 2] * xmat[8]
+                     - self.reach[0] * abs(xmat[6]) - self.reach[1] * abs(xmat[7]))
+
     def __call__(self, m: mujoco.MjModel, d: mujoco.MjData) -> None:
         xmat = d.geom_xmat[self.geom]
         c = d.geom_xpos[self.geom]
-        # the grid's lowest point is one of its corners
-        lowest = (c[2] + self.local[0, 2] * xmat[8] - self.reach[0] * abs(xmat[6])
-                  - self.reach[1] * abs(xmat[7]))
         self.last = None
-        if lowest >= self.bed_z - self.deepest_m:  # in flight: nothing touches
+        if self.lowest_z_m(d) >= self.bed_z - self.deepest_m:  # in flight: nothing touches
             d.qfrc_applied[:] = 0.0
             return
         pts = c + self.local @ xmat.reshape(3, 3).T

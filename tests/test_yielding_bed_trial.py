@@ -67,7 +67,7 @@ def test_effective_width_is_area_over_longest_side(trial):
 
 
 def test_lowest_corner_shortcut_is_the_lowest_point(trial):
-    """The in-flight test's corner formula equals the lowest of the n x n points."""
+    """The in-flight test's corner formula is the lowest of the n x n points."""
     hop, bed = stopped(trial)
     m, d = hop.model, hop.data
     rng = np.random.default_rng(3)
@@ -75,11 +75,8 @@ def test_lowest_corner_shortcut_is_the_lowest_point(trial):
         q = rng.normal(size=4)
         d.qpos[3:7] = q / np.linalg.norm(q)
         mujoco.mj_kinematics(m, d)
-        xmat, c = d.geom_xmat[bed.geom], d.geom_xpos[bed.geom]
-        pts = c + bed.local @ xmat.reshape(3, 3).T
-        lowest = (c[2] + bed.local[0, 2] * xmat[8] - bed.reach[0] * abs(xmat[6])
-                  - bed.reach[1] * abs(xmat[7]))
-        assert lowest == pytest.approx(pts[:, 2].min(), abs=1e-15)
+        pts = d.geom_xpos[bed.geom] + bed.local @ d.geom_xmat[bed.geom].reshape(3, 3).T
+        assert bed.lowest_z_m(d) == pytest.approx(pts[:, 2].min(), abs=1e-15)
 
 
 def test_law_is_lysmers_spring_and_dashpot_at_rest(trial):
