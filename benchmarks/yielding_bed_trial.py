@@ -96,7 +96,6 @@ def effective_width(touching: np.ndarray, spacing_m: tuple[float, float]) -> flo
 class Last(NamedTuple):
     """What the last call computed, for the yield after the step and the record."""
 
-    points: np.ndarray  # (n^2, 3) world positions
     cell: tuple[np.ndarray, np.ndarray]
     penetration_m: np.ndarray
     rate_m_s: np.ndarray  # the penetration's rate
@@ -151,17 +150,17 @@ class YieldingBed:
             ij = np.clip(ij, 0, np.array(self.depth.shape) - 1)
         return ij[:, 0], ij[:, 1]
 
-    def lowest_z_m(self, d: mujoco.MjData) -> float:
-        """World z of the points' lowest (one of the grid's corners: the base is flat)."""
-        xmat = d.geom_xmat[self.geom]
-        return float(d.geom_xpos[self.geom][2] + self.local[0, 2] * xmat[8]
+    def lowest_z_m(self, xmat: np.ndarray, centre: np.ndarray) -> float:
+        """World z of the points' lowest (one of the grid's corners: the base is flat), the
+        base geom at ``centre`` with rotation ``xmat`` (9, row-major)."""
+        return float(centre[2] + self.local[0, 2] * xmat[8]
                      - self.reach[0] * abs(xmat[6]) - self.reach[1] * abs(xmat[7]))
 
     def __call__(self, m: mujoco.MjModel, d: mujoco.MjData) -> None:
         xmat = d.geom_xmat[self.geom]
         c = d.geom_xpos[self.geom]
         self.last = None
-        if self.lowest_z_m(d) >= self.bed_z - self.deepest_m:  # in flight: nothing touches
+        if self.lowest_z_m(xmat, c) >= self.bed_z - self.deepest_m:  # in flight: nothing touches
             d.qfrc_applied[:] = 0.0
             return
         pts = c + self.local @ xmat.reshape(3, 3).T
@@ -189,7 +188,7 @@ class YieldingBed:
                   - r[:, [2, 0, 1]] * force[:, [1, 2, 0]]).sum(axis=0)
         d.qfrc_applied[:] = 0.0
         mujoco.mj_applyFT(m, d, force.sum(axis=0), torque, com, self.body, d.qfrc_applied)
-        self.last = Last(pts, cell, pen, -vel[:, 2], cap, normal)
+        self.last = Last(cell, pen, -vel[:, 2], cap, normal)
 
     def give_way(self, timestep_s: float) -> None:
         """After a step (the last call at the new state), the bed's plastic slider in series

@@ -75,8 +75,9 @@ def test_lowest_corner_shortcut_is_the_lowest_point(trial):
         q = rng.normal(size=4)
         d.qpos[3:7] = q / np.linalg.norm(q)
         mujoco.mj_kinematics(m, d)
-        pts = d.geom_xpos[bed.geom] + bed.local @ d.geom_xmat[bed.geom].reshape(3, 3).T
-        assert bed.lowest_z_m(d) == pytest.approx(pts[:, 2].min(), abs=1e-15)
+        xmat, centre = d.geom_xmat[bed.geom], d.geom_xpos[bed.geom]
+        pts = centre + bed.local @ xmat.reshape(3, 3).T
+        assert bed.lowest_z_m(xmat, centre) == pytest.approx(pts[:, 2].min(), abs=1e-15)
 
 
 def test_law_is_lysmers_spring_and_dashpot_at_rest(trial):
