@@ -98,7 +98,7 @@ def main() -> None:
         if getattr(args, name) < 1:
             ap.error(f"--{name.replace('_', '-')}={getattr(args, name)}: must be at least 1")
 
-    p = HopperParams()
+    p = HopperParams(contact="soft")  # the suction alone (its parts); bench_step has the bed
     m = build_model(p)
     h = harness()
     states, ctrl = recorded_states(m, args.states)

@@ -144,7 +144,8 @@ def plugin_hopper(substrate: str, voltage_v: float, v_s: float, seed: int | None
     """A Hopper whose model carries the suction plugin (mjcb_passive stays free), its bed
     contact at ``impedance`` (:func:`set_impedance`; None: the default model's)."""
     native.load_plugin()
-    p = HopperParams(substrate=substrate, voltage_v=voltage_v, bed_shear_wave_speed_m_s=v_s)
+    p = HopperParams(substrate=substrate, voltage_v=voltage_v, bed_shear_wave_speed_m_s=v_s,
+                     contact="soft")
     model = hbed.compile_spec(hm.build_spec(p, suction_plugin=True))
     if impedance is not None:
         set_impedance(model, p, impedance)
@@ -165,7 +166,8 @@ def stopped_hopper(v_s: float, impedance: float | None, substrate: str = "poppy"
                    ) -> hopper_mj.Hopper:
     """The default hopper (no suction plugin) at V_s, its bed contact at ``impedance``
     (:func:`set_impedance`; None: the default model's), started from rest, rotor stopped."""
-    p = HopperParams(substrate=substrate, voltage_v=5.5, bed_shear_wave_speed_m_s=v_s)
+    p = HopperParams(substrate=substrate, voltage_v=5.5, bed_shear_wave_speed_m_s=v_s,
+                     contact="soft")
     hop = hopper_mj.Hopper(p, seed=None)
     if impedance is not None:
         set_impedance(hop.model, p, impedance)

@@ -223,7 +223,7 @@ def yielding_hopper(substrate: str, voltage_v: float, v_s: float, seed: int | No
     force law (``law``: YieldingBed's keywords) that takes its place."""
     native.load_plugin()
     p = HopperParams(substrate=substrate, voltage_v=voltage_v, bed_shear_wave_speed_m_s=v_s,
-                     alpha_x=alpha_x)
+                     alpha_x=alpha_x, contact="soft")  # its contact switched off below
     model = hbed.compile_spec(hm.build_spec(p, suction_plugin=True))
     bed = model.geom("bed").id
     model.geom_contype[bed] = model.geom_conaffinity[bed] = 0

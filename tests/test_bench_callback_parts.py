@@ -38,13 +38,13 @@ def test_grid_moment_form_is_the_lane_sums_law_to_rounding(bench):
     """Six moments and R S2 R^T give the patches' summed force and torque: within 1e-13 of
     the largest component on tilted, spinning states (the torque's cancellation between
     patches is where the two orders differ most)."""
-    m = build_model(HopperParams())
+    m = build_model(HopperParams(contact="soft"))  # the suction alone: the parts it times
     h = bench.harness()
     assert bench.grid_difference(h, m, _tilted_moving_states(m, 200)) < 1e-13
 
 
 def test_every_part_is_timed_on_the_default_model(bench):
-    m = build_model(HopperParams())
+    m = build_model(HopperParams(contact="soft"))  # the suction alone: the parts it times
     d = mujoco.MjData(m)
     mujoco.mj_resetDataKeyframe(m, d, m.key(KEYFRAME).id)
     mujoco.mj_forward(m, d)

@@ -7,12 +7,14 @@ import math
 import mujoco
 import numpy as np
 import pytest
+import scipy.integrate
 
 import hopper_mj
 from hopper_mj.engine.batch import plans_for
 from hopper_mj.engine.runner import advance, finish, plan, run
 from hopper_mj.engine.trajectory import Trajectory
 from hopper_mj.errors import SimulationDiverged
+from hopper_mj.physics import callback, compliance
 from hopper_mj.physics import model as hm
 from hopper_mj.physics.params import HopperParams
 
@@ -132,7 +134,8 @@ def test_a_run_that_leaves_the_physics_stops(what, change, match):
 
 
 @pytest.mark.parametrize("kw, match", [
-    (dict(timestep_s=1e-3), r"timestep_s=0.001 does not resolve the contact"),
+    (dict(timestep_s=1e-3, contact="soft"), r"timestep_s=0.001 does not resolve the contact"),
+    (dict(timestep_s=4e-5), r"timestep_s=4e-05 is too coarse for the Winkler bed's dashpot"),
     (dict(frequency_hz=1e4, timestep_s=2e-5, solref_timeconst_s=1e-4),
      r"does not resolve the motor: 5 steps per period"),
     (dict(alpha_x=1000.0), r"above RK4's stability limit")])
@@ -199,9 +202,10 @@ def test_unknown_keyword_is_refused():
         hopper_mj.simulate(volts=5.5)
 
 
-def _platform_on_bed(force_x_n: float, *, down_n: float, motor: bool, duration_s=0.02):
+def _platform_on_bed(force_x_n: float, *, down_n: float, motor: bool, duration_s=0.02,
+                     contact: str = "soft"):
     """Planar platform resting on the bed, pushed by force_x_n (and down by down_n)."""
-    p = HopperParams(joint="planar", initial_gap_m=0.0, aero=False)
+    p = HopperParams(joint="planar", initial_gap_m=0.0, aero=False, contact=contact)
     m = hm.build_model(p)
     d = mujoco.MjData(m)
     mujoco.mj_resetDataKeyframe(m, d, 0)
@@ -214,29 +218,33 @@ def _platform_on_bed(force_x_n: float, *, down_n: float, motor: bool, duration_s
         d.qvel[:2] = 0.0
     # settle
     d.xfrc_applied[b, 2] = -down_n
-    mujoco.mj_step(m, d, nstep=200)
+    with callback.installed(m):
+        mujoco.mj_step(m, d, nstep=200)
     d.qvel[:2] = 0.0
     d.xfrc_applied[b, 0] = force_x_n
     f6 = np.empty(6)
     ratios, slide, vel, x0, t0 = [], [], [], d.qpos[0], d.time
-    for _ in range(round(duration_s / p.resolved_timestep_s)):
-        mujoco.mj_step(m, d)
-        n = t = 0.0
-        for i in range(d.ncon):
-            mujoco.mj_contactForce(m, d, i, f6)
-            n += f6[0]
-            t += math.hypot(f6[1], f6[2])
-        vel.append(d.qvel[0])
-        if n > 0:
-            ratios.append(t / n)
-            slide.append(abs(d.qvel[0]) > 1e-3)
+    steps = round(duration_s / p.resolved_timestep_s)
+    with callback.installed(m):  # the Winkler bed's force (aero=False: no suction)
+        for _ in range(steps):
+            mujoco.mj_step(m, d)
+            n = t = 0.0
+            for i in range(d.ncon):
+                mujoco.mj_contactForce(m, d, i, f6)
+                n += f6[0]
+                t += math.hypot(f6[1], f6[2])
+            vel.append(d.qvel[0])
+            if n > 0:
+                ratios.append(t / n)
+                slide.append(abs(d.qvel[0]) > 1e-3)
     return p, d.qpos[0] - x0, np.array(vel), d.time - t0, np.array(ratios), np.array(slide)
 
 
 def test_coulomb_friction_static_below_and_sliding_above():
+    """MuJoCo's soft contact (contact="soft")."""
     p = HopperParams()
     w = p.mass_kg * p.gravity_m_s2
-    _, dx, _, _, ratios, _ = _platform_on_bed(0.8 * p.mu * w, down_n=0.0, motor=False)
+    p, dx, _, _, ratios, _ = _platform_on_bed(0.8 * p.mu * w, down_n=0.0, motor=False)
     assert abs(dx) < 1e-6  # sticks (creep of the soft contact only)
     assert ratios.max() <= p.mu * (1 + 1e-6)
     f = 1.2 * p.mu * w
@@ -252,9 +260,28 @@ def test_coulomb_friction_static_below_and_sliding_above():
     assert ratios[-100:] == pytest.approx(p.mu, rel=1e-3)
 
 
+@pytest.mark.parametrize("push", [0.5, 0.8, 1.2])
+def test_winkler_friction_follows_its_regularised_coulomb_law(push):
+    """The Winkler bed's friction, F_t = mu N v / sqrt(v^2 + v_eps^2): a platform resting on
+    it (N = W) and pushed by F from rest follows M dv/dt = F - mu W v / sqrt(v^2 + v_eps^2)
+    (towards v_eps F / sqrt((mu W)^2 - F^2) below mu W; sliding ever faster above)."""
+    p = HopperParams()
+    w = p.mass_kg * p.gravity_m_s2
+    f = push * p.mu * w
+    p, _, vx, dur, _, _ = _platform_on_bed(f, down_n=0.0, motor=False, duration_s=0.03,
+                                           contact="winkler")
+    v_eps = compliance.WINKLER_SLIP_SPEED_M_S
+    ode = scipy.integrate.solve_ivp(
+        lambda _, v: [(f - p.mu * w * v[0] / math.hypot(v[0], v_eps)) / p.mass_kg],
+        (0.0, dur), [0.0], rtol=1e-10, atol=1e-12)
+    assert vx[-1] == pytest.approx(ode.y[0, -1], rel=2e-4)  # measured 0.5-5e-5
+    assert vx[-1] > 0.5 * v_eps  # well past the start
+
+
 def test_coulomb_friction_under_the_motor_load():
-    """MuJoCo issue #2638 check: the motor's 285 Hz load on the contact (held down so it
-    never lifts off); while sliding |F_t| = mu N, and never above the cone."""
+    """MuJoCo issue #2638 check (contact="soft"): the motor's 285 Hz load on the contact
+    (held down so it never lifts off); while sliding |F_t| = mu N, and never above the
+    cone."""
     p = HopperParams()
     load = p.mass_kg * p.amplitude_m * p.omega_rad_s**2  # peak recoil force, ~1.35 N
     _, dx, _, _, ratios, slide = _platform_on_bed(0.0, down_n=1.5 * load, motor=True)

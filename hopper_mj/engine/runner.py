@@ -26,7 +26,7 @@ from hopper_mj.engine import stepper as engine_stepper
 from hopper_mj.engine.stepper import STATE_SPEC, Stepper
 from hopper_mj.engine.trajectory import Trajectory
 from hopper_mj.errors import LeftTheBed, SimulationDiverged
-from hopper_mj.physics import callback
+from hopper_mj.physics import aero, callback
 from hopper_mj.physics import model as hm
 from hopper_mj.physics.params import FIELDS, HopperParams
 from hopper_mj.physics.surface import BedSurface
@@ -57,12 +57,15 @@ class Recorder:
     (:func:`hopper_mj.physics.model._add_sensors`), which MuJoCo evaluates inside each step for the
     state at its start; so sample i (state i k) reads the sensor row of step i k. Nothing
     is recomputed in Python except the base-centre gap (one vectorised rotation and the
-    one height function, :func:`hopper_mj.physics.bed.height_above_bed_m`).
+    one height function, :func:`hopper_mj.physics.bed.height_above_bed_m`) and, on the
+    Winkler bed (whose force MuJoCo's contact sensor does not see), the bed's force from
+    the recorded pose and velocity (:meth:`hopper_mj.physics.aero.AeroLaw.bed_net_force_n`).
     """
 
     def __init__(self, model: mujoco.MjModel, params: HopperParams, n_samples: int):
         self.m, self.p = model, params
         self.bed = BedSurface.from_model(model)
+        self.law = aero.law_of(model)
         self.half_thickness_m = 0.5 * params.platform_thickness_m
         self.sensor = {}
         for i in range(model.nsensor):
@@ -88,12 +91,17 @@ class Recorder:
         (n, 4) (:func:`hopper_mj.engine.stepper.base_gap_m`)."""
         return engine_stepper.base_gap_m(self.bed, self.half_thickness_m, pos, quat)
 
+    def bed_force_n(self, sensors: np.ndarray) -> np.ndarray | None:
+        """The bed's net force on the mechanism per sensor row (n, 3; N, world), None
+        without a bed (:func:`hopper_mj.engine.stepper.bed_force_rows`)."""
+        return engine_stepper.bed_force_rows(self.law, self.sensor, sensors)
+
     def touching(self, sensors: np.ndarray) -> np.ndarray:
         """Whether the bed pushes on the mechanism, per sensor row: its contact force is
         nonzero (a contact found but separating, or inside a penetration it is leaving, is
         not touching)."""
-        force = sensors[:, self.sensor[hm.CONTACT_SENSOR]][:, 1:4]
-        return np.any(force != 0, axis=1)
+        force = self.bed_force_n(sensors)
+        return np.zeros(len(sensors), dtype=bool) if force is None else np.any(force != 0, 1)
 
     def row_gaps_m(self, sensors: np.ndarray) -> np.ndarray:
         """:meth:`base_gap_m` of the poses in sensor rows (n, nsensordata)."""
@@ -115,10 +123,10 @@ class Recorder:
         c["rotor_phase_rad"][idx] = sensors[:, sn["rotor_phase"]][:, 0]
         c["rotor_rate_rad_s"][idx] = sensors[:, sn["rotor_rate"]][:, 0]
         c["gap_m"][idx] = self.base_gap_m(c["pos_m"][idx], c["quat"][idx])
-        if hm.CONTACT_SENSOR in sn:
-            contact = sensors[:, sn[hm.CONTACT_SENSOR]]
-            c["in_contact"][idx] = self.touching(sensors)
-            c["normal_force_n"][idx] = contact[:, 3]  # world z of the net bed force
+        force = self.bed_force_n(sensors)
+        if force is not None:
+            c["in_contact"][idx] = np.any(force != 0, axis=1)
+            c["normal_force_n"][idx] = force[:, 2]  # world z of the net bed force
 
 
 def _warnings(d: mujoco.MjData) -> dict[str, int]:

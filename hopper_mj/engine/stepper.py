@@ -88,6 +88,21 @@ def base_gap_m(bed: BedSurface, half_thickness_m: float, pos: np.ndarray,
     return height_above_bed_m(bed, np.asarray(pos) - half_thickness_m * ez, clip=False)
 
 
+def bed_force_rows(law: aero.AeroLaw | None, sensor: dict[str, slice],
+                   rows: np.ndarray) -> np.ndarray | None:
+    """The bed's net force on the mechanism (n, 3; N, world) in sensor rows (n,
+    nsensordata): the Winkler bed's from the law where the model carries it (MuJoCo's
+    contact is off there), else MuJoCo's contact sensor; None without a bed."""
+    if law is not None and law.winkler is not None and law.bed.kind != "none":
+        return law.bed_net_force_n(rows[:, sensor["platform_pos"]],
+                                   rows[:, sensor["platform_quat"]],
+                                   rows[:, sensor["platform_linvel"]],
+                                   rows[:, sensor["platform_angvel"]])
+    if hm.CONTACT_SENSOR not in sensor:
+        return None
+    return rows[:, sensor[hm.CONTACT_SENSOR]][:, 1:4]
+
+
 def warning_counts(data: mujoco.MjData) -> dict[str, int]:
     """MuJoCo's warnings raised in ``data`` so far, by name (only those raised)."""
     numbers = data.warning.number
@@ -177,7 +192,9 @@ class Stepper:
             raise SimulationDiverged(
                 f"the hopper went unstable between t = {t0:.6g} and {self.data.time:.6g} s "
                 f"(MuJoCo: {what}) at timestep {self.timestep_s:g} s; try a smaller "
-                "timestep_s or a larger solref_timeconst_s", time_s=t0)
+                + ("timestep_s (its bed's dashpot needs <= WINKLER_TIMESTEP_M / V_s)"
+                   if self.params.resolved_contact == "winkler"
+                   else "timestep_s or a larger solref_timeconst_s"), time_s=t0)
         return self
 
     @contextlib.contextmanager
@@ -326,19 +343,21 @@ class Stepper:
         """The LED site, world (m), (3,)."""
         return self._sensors("led_pos").copy()
 
+    def _bed_force_n(self) -> np.ndarray:
+        """The bed's net force on the mechanism now (N, world; zeros without a bed)."""
+        self._sensors("platform_pos")  # brings sensordata up to date
+        f = bed_force_rows(aero.law_of(self.model), self._sensor, self.data.sensordata[None])
+        return np.zeros(3) if f is None else f[0]
+
     @property
     def normal_force_n(self) -> float:
         """World z of the bed's net contact force on the mechanism (N; 0 without a bed)."""
-        if hm.CONTACT_SENSOR not in self._sensor:
-            return 0.0
-        return float(self._sensors(hm.CONTACT_SENSOR)[3])
+        return float(self._bed_force_n()[2])
 
     @property
     def in_contact(self) -> bool:
         """Whether the bed pushes on the mechanism (its contact force is nonzero)."""
-        if hm.CONTACT_SENSOR not in self._sensor:
-            return False
-        return bool(np.any(self._sensors(hm.CONTACT_SENSOR)[1:4] != 0))
+        return bool(np.any(self._bed_force_n() != 0))
 
     def __repr__(self) -> str:
         p = self.params

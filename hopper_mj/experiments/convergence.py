@@ -1,7 +1,8 @@
 """Timestep and contact-stiffness convergence of the MuJoCo hopper (a rerunnable table).
 
 ``python -m hopper_mj.experiments.convergence [--duration-s 2] [--seeds 3] [--out FILE.md]`` runs
-poppy seeds at 5.5 V for every (joint, timestep, solref timeconst) of :data:`CASES` and
+poppy seeds at 5.5 V on the default model's bed contact for every (joint, timestep, bed
+shear-wave speed V_s) of :data:`CASES` and
 several seeds (the free platform is chaotic: compare statistics, not single runs), and
 prints a Markdown table: speed (mean +- sd over seeds), median and max hop height, the most
 common touchdown interval, pitch RMS, max penetration of the base centre, max rotor phase
@@ -25,10 +26,6 @@ from hopper_mj.physics import compliance
 from hopper_mj.physics.params import HopperParams
 
 
-def _timeconst(shear_wave_speed_m_s: float) -> float:
-    return HopperParams(bed_shear_wave_speed_m_s=shear_wave_speed_m_s).resolved_solref_timeconst_s
-
-
 def _default_timestep(shear_wave_speed_m_s: float) -> float:
     return HopperParams(bed_shear_wave_speed_m_s=shear_wave_speed_m_s).resolved_timestep_s
 
@@ -36,12 +33,12 @@ def _default_timestep(shear_wave_speed_m_s: float) -> float:
 _SOFT, _STIFF = compliance.SHEAR_WAVE_SPEED_RANGE_M_S
 _DEFAULT = compliance.SHEAR_WAVE_SPEED_M_S
 CASES: tuple[tuple[str, float, float], ...] = tuple(
-    (joint, dt, _timeconst(v_s)) for joint in ("planar", "free") for v_s, dts in (
-        (_SOFT, (_default_timestep(_SOFT), 1e-5)),
-        (_DEFAULT, (_default_timestep(_DEFAULT), 2.8e-5, 2e-5, 1e-5, 5e-6)),
+    (joint, dt, v_s) for joint in ("planar", "free") for v_s, dts in (
+        (_SOFT, (_default_timestep(_SOFT), 2e-5, 1e-5)),
+        (_DEFAULT, (_default_timestep(_DEFAULT), 1e-5, 5e-6)),
         (_STIFF, (_default_timestep(_STIFF), 2.5e-6))) for dt in dts)
-"""(joint, timestep_s, solref_timeconst_s): the default bed and the soft and stiff ends of
-its plausible stiffness (compliance.py), each at its default timestep (the largest the
+"""(joint, timestep_s, bed_shear_wave_speed_m_s): the default bed and the soft and stiff ends
+of its plausible stiffness (compliance.py), each at its default timestep (the largest the
 resolution rules allow) and smaller ones, the last the reference."""
 SPEED_RTOL = 0.01  # speed within 1 % of the reference's, or within the seeds' scatter
 HOP_RTOL = 0.03  # median hop height within 3 % of the reference's
@@ -59,9 +56,9 @@ def agrees(row: dict[str, Any], ref: dict[str, Any]) -> bool:
 
 
 def verdicts(rows: list[dict[str, Any]]) -> list[bool]:
-    """Per row, :func:`agrees` with the smallest timestep of its joint and time constant."""
+    """Per row, :func:`agrees` with the smallest timestep of its joint and bed."""
     def key(r: dict[str, Any]) -> tuple[str, float]:
-        return r["joint"], r["timeconst_s"]
+        return r["joint"], r["v_s_m_s"]
 
     ref: dict[tuple[str, float], dict[str, Any]] = {}
     for r in rows:
@@ -70,12 +67,12 @@ def verdicts(rows: list[dict[str, Any]]) -> list[bool]:
     return [agrees(r, ref[key(r)]) for r in rows]
 
 
-def run_case(joint: str, timestep_s: float, timeconst_s: float, *, duration_s: float,
+def run_case(joint: str, timestep_s: float, v_s_m_s: float, *, duration_s: float,
              seeds: int) -> dict[str, Any]:
     """One row: the case run for ``seeds`` seeds on threads, reduced to statistics."""
     t0 = time.perf_counter()
     trajs = simulate_many([dict(substrate="poppy", voltage_v=5.5, joint=joint,
-                                timestep_s=timestep_s, solref_timeconst_s=timeconst_s,
+                                timestep_s=timestep_s, bed_shear_wave_speed_m_s=v_s_m_s,
                                 duration_s=duration_s, seed=s) for s in range(seeds)])
     wall = time.perf_counter() - t0
     mets = [t.metrics() for t in trajs]
@@ -84,7 +81,8 @@ def run_case(joint: str, timestep_s: float, timeconst_s: float, *, duration_s: f
     pitch = [float(np.sqrt(np.mean(attitude_rad(t.quat[k])[1] ** 2))) for t, k in zip(trajs, late,
                                                                                  strict=True)]
     return {
-        "joint": joint, "dt_s": timestep_s, "timeconst_s": timeconst_s,
+        "joint": joint, "dt_s": timestep_s, "v_s_m_s": v_s_m_s,
+        "contact": HopperParams(bed_shear_wave_speed_m_s=v_s_m_s).resolved_contact,
         "speed_a_omega": statistics.mean(speeds),
         "speed_sd": statistics.stdev(speeds) if len(speeds) > 1 else 0.0,
         "speed_cm_s": statistics.mean(m["speed_cm_s"] for m in mets),
@@ -104,15 +102,17 @@ def markdown(rows: list[dict[str, Any]], *, duration_s: float, seeds: int,
             "in docs/mujoco_model.md.\n\n"
             f"Poppy seeds, 5.5 V, {duration_s:g} s ({duration_s * 285:.0f} periods), seeds "
             f"0-{seeds - 1}; metrics after 10 periods; speed mean +- sd over seeds. A row agrees "
-            "with its joint's and time constant's smallest timestep when the speed is within "
+            "with its joint's and bed's smallest timestep when the speed is within "
             f"{SPEED_RTOL:.0%} of it or within twice the seeds' combined sd, the median hop "
             f"within {HOP_RTOL:.0%}, and the touchdown interval the same.\n\n"
-            "| joint | dt (s) | timeconst (s) | speed (A omega) | speed (cm/s) | median hop (A) "
-            "| max hop (A) | touchdown interval | pitch RMS (rad) | max penetration (um) "
-            "| max phase error (rad) | wall (s) | agrees with the smallest dt |\n"
-            + "|---" * 13 + "|\n")
+            "| joint | dt (s) | V_s (m/s) | contact | speed (A omega) | speed (cm/s) "
+            "| median hop (A) | max hop (A) | touchdown interval | pitch RMS (rad) "
+            "| max penetration (um) | max phase error (rad) | wall (s) "
+            "| agrees with the smallest dt |\n"
+            + "|---" * 14 + "|\n")
     lines = [
-        f"| {r['joint']} | {r['dt_s']:g} | {r['timeconst_s']:g} | {r['speed_a_omega']:.3f} +- "
+        f"| {r['joint']} | {r['dt_s']:g} | {r['v_s_m_s']:g} | {r['contact']} | "
+        f"{r['speed_a_omega']:.3f} +- "
         f"{r['speed_sd']:.3f} | {r['speed_cm_s']:.1f} | {r['median_hop_a']:.2f} | "
         f"{r['max_hop_a']:.1f} | {r['touchdown_interval']} | {r['pitch_rms_rad']:.3f} | "
         f"{r['max_penetration_um']:.1f} | {r['max_phase_error_rad']:.1e} | {r['wall_s']:.1f} | "
@@ -129,9 +129,9 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--out", help="also write the table to this Markdown file")
     args = ap.parse_args(argv)
     rows = []
-    for joint, dt, tc in CASES:
-        rows.append(run_case(joint, dt, tc, duration_s=args.duration_s, seeds=args.seeds))
-        print(f"  {joint} dt={dt:g} timeconst={tc:g}: {rows[-1]['speed_a_omega']:.3f} A omega",
+    for joint, dt, v_s in CASES:
+        rows.append(run_case(joint, dt, v_s, duration_s=args.duration_s, seeds=args.seeds))
+        print(f"  {joint} dt={dt:g} V_s={v_s:g}: {rows[-1]['speed_a_omega']:.3f} A omega",
               flush=True)
     command = "python -m hopper_mj.experiments.convergence" + (
         f" --out {args.out}" if args.out else "")

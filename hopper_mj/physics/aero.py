@@ -15,9 +15,17 @@ own velocity v + w x r_k, and the force acts at the patch point, so a tilted or 
 platform feels a torque. For a platform parallel to a flat bed and not rotating, the patch
 forces sum exactly to the 2D model's force.
 
+The same callback carries the granular bed's contact where the model asks for it
+(HopperParams.contact = "winkler"; MuJoCo's own contact with the bed is then off): m x m
+points on the underside, point j of area weight w_j pushed up by its penetration e_j below
+the plane and its downward speed, N_j = max(w_j (k e_j - c de_j/dt), 0) for e_j > 0 (a
+Winkler bed whose whole-base heave is Lysmer's spring k and dashpot c,
+:mod:`hopper_mj.physics.compliance`), and held by regularised Coulomb friction
+F_j = -mu N_j v_t / sqrt(|v_t|^2 + v_eps^2) (:meth:`AeroLaw.bed_forces`).
+
 Parameters live in the model itself, in the custom numeric field ``hopper_aero`` written
 by the builder, so any number of models in one process each get their own law, and a
-native (C) implementation can read the same numbers. Layout (version 2), a flat array:
+native (C) implementation can read the same numbers. Layout (version 3), a flat array:
 
     [0]  version (= 2)
     [1]  body id of the platform (the body the forces act on)
@@ -31,7 +39,14 @@ native (C) implementation can read the same numbers. Layout (version 2), a flat 
     [9]  cutoff law: 0 = exp(-z/h) (Eq. az), 1 = 1 / (1 + (z/h)^3) (Eq. z3)
     [10] h, the cutoff height in units of A (h_m, or h_PP / A for the cubic law)
     [11] geom id of the bed's large-scale shape, a heightfield whose normal is n (-1: level)
-    [12 + 4k .. 15 + 4k] patch k: x, y, z in the platform body frame (m), weight w_k
+    [12] the bed's contact here: 0 = none (MuJoCo's contact), 1 = the Winkler bed
+    [13] m_point, its number of points
+    [14] k, its heave spring on the whole base (N/m)
+    [15] c, its heave dashpot on the whole base (N s/m)
+    [16] mu, Coulomb's friction coefficient
+    [17] v_eps, the friction's regularising speed (m/s)
+    [18 + 4k .. 21 + 4k] patch k: x, y, z in the platform body frame (m), weight w_k
+    then [18 + 4 n_patch + 4j ..] point j: x, y, z in the platform body frame (m), weight w_j
 
 :mod:`hopper_mj.physics.callback` installs this law (or its C twin) as ``mjcb_passive``.
 """
@@ -49,10 +64,11 @@ from hopper_core.suction import suction_cutoff
 from hopper_mj.physics.surface import BedSurface, bed_normal, height_above_bed_m
 
 NUMERIC_NAME = "hopper_aero"
-LAYOUT_VERSION = 2
-HEADER_SIZE = 12
+LAYOUT_VERSION = 3
+HEADER_SIZE = 18
 PATCH_STRIDE = 4
 CUTOFF_CODES = {"exp": 0, "cubic": 1}
+BED_LAW_CODES = {"none": 0, "winkler": 1}
 
 
 def patch_grid(length_m: float, width_m: float, thickness_m: float, n: int) -> np.ndarray:
@@ -72,14 +88,38 @@ def patch_grid(length_m: float, width_m: float, thickness_m: float, n: int) -> n
     return out
 
 
+@dataclass(frozen=True)
+class WinklerBed:
+    """The bed's contact carried by the law (module docstring): the whole base's heave
+    spring (N/m) and dashpot (N s/m), Coulomb's mu, the regularising speed (m/s) and the
+    points (m, 4): x, y, z in the platform frame and area weight."""
+
+    stiffness_n_m: float
+    damping_n_s_m: float
+    mu: float
+    slip_speed_m_s: float
+    points: np.ndarray
+
+
 def pack(*, body_id: int, bed_geom_id: int, mass_kg: float, omega_rad_s: float, alpha_z: float,
          alpha_x: float, amplitude_m: float, cutoff: str, h: float,
-         patches: np.ndarray, shape_geom_id: int = -1) -> np.ndarray:
+         patches: np.ndarray, shape_geom_id: int = -1,
+         winkler: WinklerBed | None = None) -> np.ndarray:
     """The ``hopper_aero`` numeric array (the layout of the module docstring)."""
     patches = np.asarray(patches, dtype=float).reshape(-1, PATCH_STRIDE)
+    points = (np.zeros((0, PATCH_STRIDE)) if winkler is None
+              else np.asarray(winkler.points, dtype=float).reshape(-1, PATCH_STRIDE))
+    bed = ([0, 0, 0.0, 0.0, 0.0, 0.0] if winkler is None else
+           [BED_LAW_CODES["winkler"], len(points), winkler.stiffness_n_m,
+            winkler.damping_n_s_m, winkler.mu, winkler.slip_speed_m_s])
     header = [LAYOUT_VERSION, body_id, bed_geom_id, len(patches), mass_kg, omega_rad_s,
-              alpha_z, alpha_x, amplitude_m, CUTOFF_CODES[cutoff], h, shape_geom_id]
-    return np.concatenate([np.asarray(header, dtype=float), patches.ravel()])
+              alpha_z, alpha_x, amplitude_m, CUTOFF_CODES[cutoff], h, shape_geom_id, *bed]
+    return np.concatenate([np.asarray(header, dtype=float), patches.ravel(), points.ravel()])
+
+
+def numeric_size(n_patch: int, n_point: int) -> int:
+    """The ``hopper_aero`` numeric's length for these counts."""
+    return HEADER_SIZE + PATCH_STRIDE * (n_patch + n_point)
 
 
 @dataclass(frozen=True)
@@ -97,6 +137,7 @@ class AeroLaw:
     h: float
     patch_pos_m: np.ndarray  # (n, 3), platform frame
     patch_weight: np.ndarray  # (n,)
+    winkler: WinklerBed | None = None  # the bed's contact, if the law carries it
     # Derived in __post_init__; not constructor arguments, not part of repr, ==, hash.
     _k: np.ndarray = field(init=False, repr=False, compare=False)
     _pt: np.ndarray = field(init=False, repr=False, compare=False)
@@ -114,11 +155,17 @@ class AeroLaw:
                 f"numeric {NUMERIC_NAME!r} has layout version {data[0] if size else None}; "
                 f"this code reads version {LAYOUT_VERSION} (rebuild the model)"
             )
-        n = int(data[3])
-        if size != HEADER_SIZE + PATCH_STRIDE * n:
+        n, n_point = int(data[3]), int(data[13])
+        if size != numeric_size(n, n_point):
             raise ValueError(f"numeric {NUMERIC_NAME!r} has size {size}, expected "
-                             f"{HEADER_SIZE + PATCH_STRIDE * n} for {n} patches")
-        patches = data[HEADER_SIZE:].reshape(n, PATCH_STRIDE)
+                             f"{numeric_size(n, n_point)} for {n} patches and {n_point} "
+                             "bed points")
+        rows = data[HEADER_SIZE:].reshape(n + n_point, PATCH_STRIDE)
+        patches = rows[:n]
+        winkler = None
+        if int(data[12]) == BED_LAW_CODES["winkler"]:
+            winkler = WinklerBed(stiffness_n_m=data[14], damping_n_s_m=data[15], mu=data[16],
+                                 slip_speed_m_s=data[17], points=rows[n:].copy())
         codes = {v: k for k, v in CUTOFF_CODES.items()}
         bed_id, shape_id = int(data[2]), int(data[11])
         bed = BedSurface("none") if bed_id < 0 else BedSurface.from_model(model, bed_id)
@@ -129,7 +176,13 @@ class AeroLaw:
             body_id=int(data[1]), bed=bed, mass_kg=data[4], omega_rad_s=data[5],
             alpha_z=data[6], alpha_x=data[7], amplitude_m=data[8], cutoff=codes[int(data[9])],
             h=data[10], patch_pos_m=patches[:, :3].copy(), patch_weight=patches[:, 3].copy(),
+            winkler=winkler,
         )
+
+    @property
+    def acts(self) -> bool:
+        """Whether the law applies anything on a bed (a suction coefficient or the bed)."""
+        return self.alpha_z != 0 or self.alpha_x != 0 or self.winkler is not None
 
     def __post_init__(self) -> None:
         # Per-model constants of the hot path (the law itself is :meth:`patch_forces`).
@@ -162,15 +215,68 @@ class AeroLaw:
         tangential = -self.alpha_x * (kc * (vel - vn * n))
         return r, tangential + (-self.alpha_z * (kc * vn)) * n
 
+    def bed_forces(self, xpos: np.ndarray, xmat: np.ndarray, lin_vel: np.ndarray,
+                   ang_vel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Lever arms (..., m, 3) and forces (..., m, 3) of the Winkler bed on its points,
+        world coordinates, for platform frames ``xpos`` (..., 3), ``xmat`` (..., 3, 3) moving
+        at ``lin_vel`` (..., 3) (the frame origin) and ``ang_vel`` (..., 3): point j at
+        lever r_j = R p_j, depth e_j = z_bed - z_j below the level plane, moving at v_j,
+        takes N_j = max(w_j (k e_j - c v_jz), 0) where e_j > 0, and the friction
+        -mu N_j (v_jx, v_jy) / sqrt(v_jx^2 + v_jy^2 + v_eps^2). Zero without the bed."""
+        bed = self.winkler
+        lead = np.shape(xpos)[:-1]
+        if bed is None:
+            return np.zeros((*lead, 0, 3)), np.zeros((*lead, 0, 3))
+        r = np.swapaxes(np.asarray(xmat) @ bed.points[:, :3].T, -1, -2)
+        w = np.asarray(ang_vel)[..., None, :]
+        vel = np.asarray(lin_vel)[..., None, :] + np.cross(w, r)
+        depth = self.bed.height_m - (np.asarray(xpos)[..., None, 2] + r[..., 2])
+        weight = bed.points[:, 3]
+        push = (weight * bed.stiffness_n_m) * depth - (weight * bed.damping_n_s_m) * vel[..., 2]
+        normal = np.where(depth > 0.0, np.maximum(push, 0.0), 0.0)
+        slip = np.sqrt(vel[..., 0] ** 2 + vel[..., 1] ** 2 + bed.slip_speed_m_s**2)
+        hold = -bed.mu * normal / slip
+        return r, np.stack([hold * vel[..., 0], hold * vel[..., 1], normal], axis=-1)
+
+    def bed_net_force_n(self, pos: np.ndarray, quat: np.ndarray, lin_vel: np.ndarray,
+                        ang_vel: np.ndarray) -> np.ndarray:
+        """The Winkler bed's net force (n, 3) on the platform (N, world) for poses ``pos``
+        (n, 3), ``quat`` (n, 4) and velocities (n, 3) each (what a run records)."""
+        pos = np.asarray(pos, dtype=float)
+        out = np.zeros((len(pos), 3))
+        if self.winkler is None:
+            return out
+        xmat = quat_to_mat(quat)
+        lowest = pos[:, 2] + (xmat[:, 2, :] @ self.winkler.points[:, :3].T).min(axis=1)
+        rows = np.flatnonzero(lowest < self.bed.height_m)  # the others touch nothing
+        _, f = self.bed_forces(pos[rows], xmat[rows], np.asarray(lin_vel)[rows],
+                               np.asarray(ang_vel)[rows])
+        out[rows] = f.sum(axis=-2)
+        return out
+
     def wrench(self, model: mujoco.MjModel, data: mujoco.MjData) -> tuple[np.ndarray, np.ndarray]:
-        """Total force and torque about the platform origin (world coordinates) now."""
+        """Total force and torque about the platform origin (world coordinates) now: the
+        suction's and, where the law carries it, the bed's."""
         b = self.body_id
         vel6 = np.empty(6)
         mujoco.mj_objectVelocity(model, data, mujoco.mjtObj.mjOBJ_XBODY, b, vel6, 0)
-        r, f = self.patch_forces(data.xpos[b], data.xmat[b].reshape(3, 3), vel6[3:], vel6[:3])
+        xmat = data.xmat[b].reshape(3, 3)
+        r, f = self.patch_forces(data.xpos[b], xmat, vel6[3:], vel6[:3])
+        rb, fb = self.bed_forces(data.xpos[b], xmat, vel6[3:], vel6[:3])
+        r, f = np.concatenate([r, rb.T], axis=1), np.concatenate([f, fb.T], axis=1)
         rf = r @ f.T  # sum_k r_i F_j
         torque = np.array([rf[1, 2] - rf[2, 1], rf[2, 0] - rf[0, 2], rf[0, 1] - rf[1, 0]])
         return f.sum(axis=1), torque
+
+
+def quat_to_mat(quat: np.ndarray) -> np.ndarray:
+    """Rotation matrices (n, 3, 3) of unit quaternions (n, 4), (w, x, y, z)."""
+    w, x, y, z = np.asarray(quat, dtype=float).T
+    return np.stack([
+        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
+        np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
+        np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
+    ], -2)
 
 
 _registry: weakref.WeakKeyDictionary[mujoco.MjModel, AeroLaw | None] = (
@@ -209,7 +315,7 @@ def passive_callback(model: mujoco.MjModel, data: mujoco.MjData) -> None:
 def _acting_law(model: mujoco.MjModel) -> AeroLaw | None:
     """The law of ``model`` if it applies anything (a bed, a nonzero coefficient), else None."""
     law = law_of(model)
-    if law is None or law.bed.kind == "none" or (law.alpha_z == 0 and law.alpha_x == 0):
+    if law is None or law.bed.kind == "none" or not law.acts:
         return None
     return law
 

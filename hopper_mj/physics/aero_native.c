@@ -1,4 +1,5 @@
-// The suction/drag law of hopper_mj.physics.aero as a native mjcb_passive callback.
+// The suction/drag law of hopper_mj.physics.aero as a native mjcb_passive callback, and the
+// granular bed's Winkler contact where the law carries it (add_bed_forces).
 //
 // Same law, same per-model parameters: everything is read, every call, through the mjModel
 // and mjData pointers MuJoCo passes in (the custom numeric field "hopper_aero", whose layout
@@ -127,9 +128,9 @@ static const mjtNum* law_params(const mjModel* m, int* n_patch) {
     mju_warning("hopper_aero: numeric field has an unknown layout; no suction applied");
     return NULL;
   }
-  int n = (int)p[3];
-  if (size != HOPPER_HEADER_SIZE + HOPPER_PATCH_STRIDE * n) {
-    mju_warning("hopper_aero: numeric field size does not match its patch count");
+  int n = (int)p[3], n_point = (int)p[13];
+  if (size != HOPPER_HEADER_SIZE + HOPPER_PATCH_STRIDE * (n + n_point)) {
+    mju_warning("hopper_aero: numeric field size does not match its patch and point counts");
     return NULL;
   }
   *n_patch = n;
@@ -358,6 +359,38 @@ static inline int plane_input(const mjModel* m, const mjData* d, const mjtNum* p
   return 1;
 }
 
+// The Winkler bed (law p[12] = 1) on its points, added to force and torque (about the
+// platform origin, world frame): AeroLaw.bed_forces of hopper_mj/physics/aero.py, point by
+// point. Point j at lever r = R p_j, depth e = plane_z - z_j, moving at v_j, is pushed up by
+// N = w_j k e - w_j c v_jz where e > 0 and N > 0, and held by the regularised Coulomb
+// friction -mu N (v_jx, v_jy) / sqrt(v_jx^2 + v_jy^2 + v_eps^2).
+static void add_bed_forces(const mjtNum* p, int n_patch, const mjtNum xpos[3],
+                           const mjtNum R[9], const mjtNum v[3], const mjtNum w[3],
+                           mjtNum plane_z, mjtNum force[3], mjtNum torque[3]) {
+  int n_point = (int)p[13];
+  mjtNum k = p[14], c = p[15], mu = p[16], slip2 = p[17] * p[17];
+  const mjtNum* pts = p + HOPPER_HEADER_SIZE + HOPPER_PATCH_STRIDE * n_patch;
+  for (int j = 0; j < n_point; j++) {
+    const mjtNum* pk = pts + HOPPER_PATCH_STRIDE * j;
+    mjtNum rz = R[6] * pk[0] + R[7] * pk[1] + R[8] * pk[2];
+    mjtNum depth = plane_z - (xpos[2] + rz);
+    if (!(depth > 0)) continue;  // above the bed (the usual case in flight)
+    mjtNum rx = R[0] * pk[0] + R[1] * pk[1] + R[2] * pk[2];
+    mjtNum ry = R[3] * pk[0] + R[4] * pk[1] + R[5] * pk[2];
+    mjtNum vz = v[2] + (w[0] * ry - w[1] * rx);
+    mjtNum normal = (pk[3] * k) * depth - (pk[3] * c) * vz;
+    if (!(normal > 0)) continue;  // leaving faster than the spring follows: no tension
+    mjtNum vx = v[0] + (w[1] * rz - w[2] * ry);
+    mjtNum vy = v[1] + (w[2] * rx - w[0] * rz);
+    mjtNum hold = -mu * normal / sqrt(vx * vx + vy * vy + slip2);
+    mjtNum f0 = hold * vx, f1 = hold * vy, f2 = normal;
+    force[0] += f0, force[1] += f1, force[2] += f2;
+    torque[0] += ry * f2 - rz * f1;
+    torque[1] += rz * f0 - rx * f2;
+    torque[2] += rx * f1 - ry * f0;
+  }
+}
+
 // Total force and torque (about the platform origin, world frame) of the law now, and the
 // body they act on. Returns 0 when the model has no law (or no bed, or zero coefficients),
 // 1 otherwise, -1 for a bed this library cannot evaluate. simd: whether the plane path may
@@ -379,8 +412,9 @@ static int wrench(const mjModel* m, const mjData* d, mjtNum force[3], mjtNum tor
   int body = (int)p[1], bed = (int)p[2], shape = (int)p[11];
   *body_out = body;
   mjtNum mass = p[4], omega = p[5], alpha_z = p[6], alpha_x = p[7], amp = p[8], h = p[10];
-  int law = (int)p[9];
-  if (bed < 0 || (alpha_z == 0 && alpha_x == 0)) return 0;
+  int law = (int)p[9], winkler = (int)p[12] == 1;
+  if (bed < 0 || (alpha_z == 0 && alpha_x == 0 && !winkler)) return 0;
+  if (winkler && (m->geom_type[bed] != mjGEOM_PLANE || shape >= 0)) return -1;  // level planes
 
   mjtNum vel6[6];  // (angular, linear) at the body frame origin, world frame
   body_velocity(m, d, body, vel6);
@@ -399,6 +433,7 @@ static int wrench(const mjModel* m, const mjData* d, mjtNum force[3], mjtNum tor
     plane_sums(&in, out, simd);
     force[0] = out[0], force[1] = out[1], force[2] = out[2];
     torque[0] = out[3], torque[1] = out[4], torque[2] = out[5];
+    if (winkler) add_bed_forces(p, n, xpos, R, v, w, plane_z, force, torque);
     return 1;
   }
   int ok = 1;
@@ -445,6 +480,7 @@ static int wrench(const mjModel* m, const mjData* d, mjtNum force[3], mjtNum tor
   }
   force[0] = fx, force[1] = fy, force[2] = fz;
   torque[0] = tx, torque[1] = ty, torque[2] = tz;
+  if (winkler) add_bed_forces(p, n, xpos, R, v, w, plane_z, force, torque);
   return ok ? 1 : -1;
 }
 

@@ -52,6 +52,10 @@ SHEAR_WAVE_SPEED_RANGE_M_S = (4.0, 40.0)
 """Plausible V_s under this base (module docstring); the scorecard is shown across it."""
 MUJOCO_IMPEDANCE = 0.9  # d = solimp dmin at depths << solimp width (1 mm): MuJoCo's default
 MUJOCO_IMPEDANCE_MAX = 0.95  # solimp dmax, MuJoCo's default
+WINKLER_SLIP_SPEED_M_S = 0.03
+"""The Winkler bed's friction, mu N v / sqrt(v^2 + v_eps^2): Coulomb's law regularised below
+v_eps, ours. Explicit in RK4 it needs mu N dt / (M v_eps) below ~2.8 (0.45 at 98 g's load
+and dt 2e-5 s); docs/yielding_bed.md scans 1-10 cm/s and O2's verdict does not move."""
 SOLID_TIMECONST_S = 1.0e-4
 """Solid plates: the foam on glass is stiffer than this; numerical (between the bed's default
 and stiff end, where docs/convergence.md checks the timestep rule)."""

@@ -33,7 +33,7 @@ import scipy.linalg
 
 from hopper_core import paper
 from hopper_mj.io import atomic_write_bytes
-from hopper_mj.physics import aero, native
+from hopper_mj.physics import aero, compliance, native
 from hopper_mj.physics import bed as hbed
 from hopper_mj.physics.bed import (
     add_bed,
@@ -162,7 +162,9 @@ def build_spec(params: HopperParams | None = None, *, scene: bool = True,
     contact_bed_geom = BED_GEOM  # the geom the mechanism collides with
     if scene:
         if p.bed == "plane":
-            add_bed(spec, kind="plane", substrate=p.substrate, mu=p.mu, solref=solref)
+            bed = add_bed(spec, kind="plane", substrate=p.substrate, mu=p.mu, solref=solref)
+            if p.resolved_contact == "winkler":  # the law's force replaces MuJoCo's contact
+                bed.contype = bed.conaffinity = 0
         else:
             layers = bed_layers(p)
             grid, elev = layers.grid, layers.elevation
@@ -264,11 +266,10 @@ def build_spec(params: HopperParams | None = None, *, scene: bool = True,
         top_hz = max(paper.FREQUENCY_AT_VOLTAGE_HZ.values())
         act.ctrlrange = [0.0, max(1.0, top_hz / p.resolved_frequency_hz)]
 
-    if p.contact != "soft":
+    if p.resolved_contact in ("rigid", "hard"):
         _rigid_contact(spec, p)
-    n_patch = p.resolved_aero_patches**2
-    spec.add_numeric(name=aero.NUMERIC_NAME, size=aero.HEADER_SIZE + aero.PATCH_STRIDE * n_patch,
-                     data=[0.0] * (aero.HEADER_SIZE + aero.PATCH_STRIDE * n_patch))
+    size = aero.numeric_size(p.resolved_aero_patches**2, len(winkler_points(p)))
+    spec.add_numeric(name=aero.NUMERIC_NAME, size=size, data=[0.0] * size)
     # the trial compiles read ids and settle the start in free space: no bed surface needed
     with hbed.stand_in_hfields(spec):
         _fill_aero_numeric(spec, p, scene=scene)
@@ -397,7 +398,15 @@ def _fill_aero_numeric(spec: mujoco.MjSpec, p: HopperParams, *, scene: bool) -> 
     surface = BedSurface.from_model(model) if scene else BedSurface("none")
     shape_id = surface.shape.geom_id if surface.shape is not None else -1
     on = p.aero
+    winkler = None
+    if p.resolved_contact == "winkler":  # (no bed without a scene: then it applies nothing)
+        lys = p.bed_contact
+        winkler = aero.WinklerBed(stiffness_n_m=lys.stiffness_n_m,
+                                  damping_n_s_m=lys.damping_n_s_m, mu=p.mu,
+                                  slip_speed_m_s=compliance.WINKLER_SLIP_SPEED_M_S,
+                                  points=winkler_points(p))
     data = aero.pack(
+        winkler=winkler,
         body_id=body_id, bed_geom_id=surface.geom_id, shape_geom_id=shape_id,
         mass_kg=p.mass_kg, omega_rad_s=p.omega_rad_s,
         alpha_z=p.resolved_alpha_z if on else 0.0, alpha_x=p.alpha_x if on else 0.0,
@@ -406,6 +415,16 @@ def _fill_aero_numeric(spec: mujoco.MjSpec, p: HopperParams, *, scene: bool) -> 
                                 p.platform_thickness_m, p.resolved_aero_patches),
     )
     spec.numeric(aero.NUMERIC_NAME).data = data.tolist()
+
+
+def winkler_points(p: HopperParams) -> np.ndarray:
+    """The Winkler bed's points (m, 4) on the base underside (platform frame, area weights;
+    none unless contact="winkler"): the centres of winkler_points x winkler_points equal
+    cells, as the suction's patches."""
+    if p.resolved_contact != "winkler":
+        return np.zeros((0, aero.PATCH_STRIDE))
+    return aero.patch_grid(p.platform_length_m, p.platform_width_m, p.platform_thickness_m,
+                           p.winkler_points)
 
 
 def start_state(p: HopperParams, model: mujoco.MjModel | None = None
@@ -504,45 +523,72 @@ on the negative real axis); the suction is an explicit force, so its fastest dec
 must stay below it."""
 
 
-def suction_decay_rate_1_s(model: mujoco.MjModel) -> float:
-    """The fastest decay rate (1/s) the suction can give the mechanism: the largest
-    generalized eigenvalue of (D, M) at the start keyframe, with D the damping matrix of the
-    suction law at full strength (cutoff 1: the base touching the bed) and M the mass
-    matrix. 0 without a law or a bed."""
+def decay_rates_1_s(model: mujoco.MjModel) -> tuple[float, float]:
+    """The fastest decay rates (1/s) the explicit dashpots can give the mechanism, (the
+    suction's, the Winkler bed's): the largest generalized eigenvalue of (D, M) at the start
+    keyframe, with D the damping matrix of the suction at full strength (cutoff 1: the base
+    touching the bed), or of the bed's dashpots with every point touching, and M the mass
+    matrix. 0 for what the model does not have."""
     law = aero.AeroLaw.from_model(model)
-    if law is None or law.bed.kind == "none" or (law.alpha_z == 0 and law.alpha_x == 0):
-        return 0.0
+    if law is None or law.bed.kind == "none":
+        return 0.0, 0.0
     d = mujoco.MjData(model)
     mujoco.mj_resetDataKeyframe(model, d, model.key(KEYFRAME).id)
     mujoco.mj_forward(model, d)
     b = law.body_id
     rot = d.xmat[b].reshape(3, 3)
-    n = bed_normal(law.bed, d.xpos[b][None, :2])[0]
-    gain = law.alpha_z * np.outer(n, n) + law.alpha_x * (np.eye(3) - np.outer(n, n))
-    damping = np.zeros((model.nv, model.nv))
-    jac = np.zeros((3, model.nv))
-    for pos, weight in zip(law.patch_pos_m, law.patch_weight, strict=True):
-        mujoco.mj_jac(model, d, jac, None, d.xpos[b] + rot @ pos, b)
-        damping += (weight * law.mass_kg * law.omega_rad_s) * (jac.T @ gain @ jac)
     mass = np.zeros((model.nv, model.nv))
     mujoco.mj_fullM(model, d, mass)
-    return float(scipy.linalg.eigh(damping, mass, eigvals_only=True).max())
+    jac = np.zeros((3, model.nv))
+
+    def rate(points: np.ndarray, gain: np.ndarray) -> float:
+        damping = np.zeros((model.nv, model.nv))
+        for pos, weight in zip(points[:, :3], points[:, 3], strict=True):
+            mujoco.mj_jac(model, d, jac, None, d.xpos[b] + rot @ pos, b)
+            damping += weight * (jac.T @ gain @ jac)
+        return float(scipy.linalg.eigh(damping, mass, eigvals_only=True).max())
+
+    suction = 0.0
+    if law.alpha_z != 0 or law.alpha_x != 0:
+        n = bed_normal(law.bed, d.xpos[b][None, :2])[0]
+        gain = law.alpha_z * np.outer(n, n) + law.alpha_x * (np.eye(3) - np.outer(n, n))
+        patches = np.column_stack([law.patch_pos_m, law.patch_weight])
+        suction = rate(patches, law.mass_kg * law.omega_rad_s * gain)
+    bed = 0.0
+    if law.winkler is not None:
+        bed = rate(law.winkler.points, law.winkler.damping_n_s_m * np.diag([0.0, 0.0, 1.0]))
+    return suction, bed
+
+
+WINKLER_DAMPING_LIMIT = 2.0
+"""The Winkler bed's dashpot rate times the timestep must stay below this, inside RK4's
+:data:`RK4_STABILITY_LIMIT`: at 2.3 (4e-5 s at V_s 12.6 m/s) RK4 holds a spurious rocking
+cycle at rest (docs/yielding_bed.md); the default timestep keeps it at ~1.1
+(params.WINKLER_TIMESTEP_M)."""
 
 
 def check_suction_stability(p: HopperParams, model: mujoco.MjModel) -> None:
-    """ValueError unless the suction's fastest decay rate times the timestep is below
-    :data:`RK4_STABILITY_LIMIT` (an explicit force that strong would run away)."""
-    rate = suction_decay_rate_1_s(model)
-    if rate * p.resolved_timestep_s < RK4_STABILITY_LIMIT:
+    """ValueError unless the explicit dashpots' fastest decay rates times the timestep are
+    inside RK4's stability interval: the suction's below :data:`RK4_STABILITY_LIMIT`, the
+    Winkler bed's below :data:`WINKLER_DAMPING_LIMIT` (an explicit force that strong would
+    run away, or ring)."""
+    suction, bed = decay_rates_1_s(model)
+    dt = p.resolved_timestep_s
+    if bed * dt >= WINKLER_DAMPING_LIMIT:
+        raise ValueError(
+            f"timestep_s={dt:g} is too coarse for the Winkler bed's dashpot at "
+            f"bed_shear_wave_speed_m_s={p.bed_shear_wave_speed_m_s:g}: its decay rate "
+            f"{bed:.3g} /s x timestep = {bed * dt:.3g}, above {WINKLER_DAMPING_LIMIT} (RK4 "
+            f"rings); use timestep_s <= {WINKLER_DAMPING_LIMIT / bed:.2g}, or leave it None")
+    if suction * dt < RK4_STABILITY_LIMIT:
         return
     raise ValueError(
         f"alpha_x={p.alpha_x:g}, alpha_z={p.resolved_alpha_z:g} give the suction a decay rate "
-        f"of {rate:.3g} /s: with timestep_s={p.resolved_timestep_s:g}, rate x timestep = "
-        f"{rate * p.resolved_timestep_s:.3g}, above RK4's stability limit "
-        f"{RK4_STABILITY_LIMIT} for this "
+        f"of {suction:.3g} /s: with timestep_s={dt:g}, rate x timestep = "
+        f"{suction * dt:.3g}, above RK4's stability limit {RK4_STABILITY_LIMIT} for this "
         f"explicit force; lower alpha_x/alpha_z about "
-        f"{rate * p.resolved_timestep_s / RK4_STABILITY_LIMIT:.3g}-fold, or use timestep_s < "
-        f"{RK4_STABILITY_LIMIT / rate:.3g}")
+        f"{suction * dt / RK4_STABILITY_LIMIT:.3g}-fold, or use timestep_s < "
+        f"{RK4_STABILITY_LIMIT / suction:.3g}")
 
 
 def to_xml(params: HopperParams | None = None, *, scene: bool = True,

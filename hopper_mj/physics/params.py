@@ -39,7 +39,7 @@ CUTOFFS = ("exp", "cubic")
 BEDS = ("plane", "heightfield")
 BED_FEATURES = ("none", "step", "bump", "crater")
 BASE_CONTACTS = ("box", "envelope", "spheres")
-CONTACTS = ("soft", "rigid", "hard")
+CONTACTS = ("winkler", "soft", "rigid", "hard")
 
 # Heightfield beds (hopper_mj.physics.bed, docs/heightfield.md). Resolution: 5 samples per grain
 # diameter, but no finer than BED_MIN_RESOLUTION_M (then the whole number of samples per
@@ -56,6 +56,12 @@ DEFAULT_VOLTAGE_V = 5.5  # the paper's fastest case, 285 Hz (Sec. 2)
 MIN_STEPS_PER_TIMECONST = 3.5  # timesteps per contact time constant (docs/convergence.md)
 MIN_STEPS_PER_PERIOD = 30  # timesteps per motor period (docs/mujoco_model.md)
 DEFAULT_MAX_TIMESTEP_S = 4.0e-5  # the default timestep's cap (docs/mujoco_model.md)
+# The Winkler bed's dashpot is explicit in RK4: its fastest decay rate (the base rocking on
+# it, 4.5e3 V_s 1/s under the paper's base: model.decay_rates_1_s) times the timestep must
+# stay well inside RK4's interval (2.785): at 4e-5 s and V_s 12.6 m/s (2.3) RK4 holds a
+# spurious rocking cycle at rest (docs/yielding_bed.md). dt <= WINKLER_TIMESTEP_M / V_s
+# keeps it at ~1.1; model.check_suction_stability checks the built model's rate.
+WINKLER_TIMESTEP_M = 2.5e-4
 
 # alpha_x (Eq. ax), refitted once so the default model moves at the paper's 30 cm/s on poppy
 # seeds at 5.5 V (Sec. 4.1): hopper_mj.experiments.calibration.tune_alpha_x() (2 s runs)
@@ -76,8 +82,12 @@ class HopperParams:
     recoil amplitude is A = m_e r_e / M, Eq. (1)); an LED of ``led_mass_kg``; the rest of
     ``mass_kg`` (tape, foam blocks, wires, resistor) in two mounting blocks beside the motor.
 
-    Contact: Coulomb friction ``mu`` (Sec. 2: mu_s ~ 0.7) and ``contact``: "soft" (default)
-    has ``solref`` = (``solref_timeconst_s``, ``solref_dampratio``), None: the bed's
+    Contact: Coulomb friction ``mu`` (Sec. 2: mu_s ~ 0.7) and ``contact`` (None:
+    :attr:`resolved_contact`): "winkler" (granular plane beds) is the bed's own law as a
+    force on ``winkler_points`` x ``winkler_points`` points of the base, Lysmer's heave
+    spring and dashpot shared over them and regularised Coulomb friction
+    (:mod:`hopper_mj.physics.aero`; MuJoCo's bed contact off); "soft" is MuJoCo's soft contact with
+    ``solref`` = (``solref_timeconst_s``, ``solref_dampratio``), None: the bed's
     compliance (:attr:`bed_contact`, from ``bed_shear_wave_speed_m_s``); "rigid" (planar
     joint, plane bed) is the rigid limit of the 2D model's impact rule, Eq. (du): a frictionless
     velocity-level contact with Coulomb friction on the x slide (the "hopper.coulomb"
@@ -151,7 +161,8 @@ class HopperParams:
     aero: bool = True
     aero_patches: int = 4
     joint: str = "free"
-    contact: str = "soft"
+    contact: str | None = None
+    winkler_points: int = 8
     drive: str = "constant"
     stall_torque_n_m: float = 3.0e-4
     phi0_rad: float = 0.0
@@ -233,15 +244,23 @@ class HopperParams:
         check_real("ambient_pressure_pa", self.ambient_pressure_pa, lo=1.0, hi=1e6)
         check_int("aero_patches", self.aero_patches, lo=1, hi=32)
         check_choice("joint", self.joint, JOINTS)
-        check_choice("contact", self.contact, CONTACTS)
+        if self.contact is not None:
+            check_choice("contact", self.contact, CONTACTS)
+        contact = self.resolved_contact
         for name in ("solref_timeconst_s", "solref_dampratio"):
-            if self.contact != "soft" and getattr(self, name) is not None:
+            if contact != "soft" and getattr(self, name) is not None:
                 raise ValueError(f"{name}={getattr(self, name)!r} applies to contact='soft', "
-                                 f"not contact={self.contact!r} (its contact is set by the "
-                                 "timestep)")
-        if self.contact != "soft" and self.bed != "plane":
-            raise ValueError(f"contact={self.contact!r} needs bed='plane', not "
+                                 f"not contact={contact!r} (its contact is set by the "
+                                 "timestep)" if contact != "winkler" else
+                                 f"{name}={getattr(self, name)!r} applies to contact='soft', "
+                                 "not contact='winkler' (its contact is the bed's law)")
+        if contact != "soft" and self.bed != "plane":
+            raise ValueError(f"contact={contact!r} needs bed='plane', not "
                              f"bed={self.bed!r}")
+        if contact == "winkler" and paper.substrate(self.substrate).solid_base:
+            raise ValueError(f"contact='winkler' is a granular bed's law, not substrate="
+                             f"{self.substrate!r}'s (a solid plate); use contact='soft'")
+        check_int("winkler_points", self.winkler_points, lo=2, hi=32)
         if self.contact == "rigid" and self.joint != "planar":
             raise ValueError(f"contact='rigid' needs joint='planar' (its Coulomb friction acts "
                              f"on the x slide), not joint={self.joint!r}")
@@ -278,7 +297,7 @@ class HopperParams:
         """The timestep resolves the contact and the motor (measured: docs/mujoco_model.md,
         "Resolution"); the suction's stability needs the model (model.check_suction_stability)."""
         dt, tc = self.resolved_timestep_s, self.resolved_solref_timeconst_s
-        if self.contact == "soft" and tc < MIN_STEPS_PER_TIMECONST * dt * (1 - 1e-9):
+        if self.resolved_contact == "soft" and tc < MIN_STEPS_PER_TIMECONST * dt * (1 - 1e-9):
             raise ValueError(
                 f"timestep_s={dt:g} does not resolve the contact: its time constant "
                 f"{tc:g} s (solref_timeconst_s) is {tc / dt:.3g} steps, below "
@@ -387,6 +406,17 @@ class HopperParams:
         return self.aero_patches if self.bed == "plane" else self.aero_patches_heightfield
 
     @property
+    def resolved_contact(self) -> str:
+        """``contact``, else "soft" where a solref is given (MuJoCo's contact is asked for)
+        or the bed is a heightfield or a solid plate, and "winkler" on a granular plane."""
+        if self.contact is not None:
+            return self.contact
+        if (self.solref_timeconst_s is not None or self.solref_dampratio is not None
+                or self.bed != "plane" or paper.substrate(self.substrate).solid_base):
+            return "soft"
+        return "winkler"
+
+    @property
     def resolved_frequency_hz(self) -> float:
         """Motor frequency f (Hz): frequency_hz, else from voltage_v (Sec. 2), else 5.5 V."""
         if self.frequency_hz is not None:
@@ -439,15 +469,17 @@ class HopperParams:
 
     @property
     def resolved_timestep_s(self) -> float:
-        """``timestep_s`` if given, else the largest step that resolves the contact
-        (MIN_STEPS_PER_TIMECONST) and the motor (MIN_STEPS_PER_PERIOD), at most
-        DEFAULT_MAX_TIMESTEP_S."""
+        """``timestep_s`` if given, else the largest step that resolves the contact (soft:
+        MIN_STEPS_PER_TIMECONST; winkler: its dashpot, WINKLER_TIMESTEP_M / V_s) and the
+        motor (MIN_STEPS_PER_PERIOD), at most DEFAULT_MAX_TIMESTEP_S."""
         if self.timestep_s is not None:
             return self.timestep_s
         dt = min(DEFAULT_MAX_TIMESTEP_S,
                  1.0 / (MIN_STEPS_PER_PERIOD * self.resolved_frequency_hz))
-        if self.contact == "soft":
+        if self.resolved_contact == "soft":
             dt = min(dt, self.resolved_solref_timeconst_s / MIN_STEPS_PER_TIMECONST)
+        elif self.resolved_contact == "winkler":
+            dt = min(dt, WINKLER_TIMESTEP_M / self.bed_shear_wave_speed_m_s)
         exponent = math.floor(math.log10(dt)) - 1  # floor to 2 significant digits, so that
         return float(f"{math.floor(dt / 10.0**exponent)}e{exponent}")  # MJCF keeps it exact
 

@@ -161,13 +161,13 @@ def contact_settings(contact: str = "soft", timeconst_s: float = DEFAULT_TIMECON
     return {"contact": contact, "timestep_s": dt}
 
 
-def contact_overrides(timeconst_s: float) -> dict[str, float]:
+def contact_overrides(timeconst_s: float) -> dict[str, Any]:
     """HopperParams overrides of a soft contact with time constant ``timeconst_s``: dt =
     timeconst / :data:`STEPS_PER_TIMECONST`, but never coarser than the default timestep
     (``HopperParams().resolved_timestep_s``); dampratio unchanged."""
     tc = check_real("contact_timeconst_s", timeconst_s, lo=1e-6, hi=1e-3)
-    dt = min(HopperParams().resolved_timestep_s, tc / STEPS_PER_TIMECONST)
-    return {"solref_timeconst_s": tc, "timestep_s": dt}
+    dt = min(HopperParams(contact="soft").resolved_timestep_s, tc / STEPS_PER_TIMECONST)
+    return {"contact": "soft", "solref_timeconst_s": tc, "timestep_s": dt}
 
 
 def _geometry_overrides(motor_height_m: float | None, motor_offset_x_m: float,

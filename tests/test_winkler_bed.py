@@ -1,0 +1,123 @@
+"""The granular bed's Winkler contact (HopperParams.contact = "winkler", the default on
+granular plane beds): Lysmer's heave spring and dashpot over the base's points, regularised
+Coulomb friction, in the suction's law (hopper_mj/physics/aero.py and its C twin)."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+
+import hopper_mj
+from hopper_mj.physics import aero, callback, native
+from hopper_mj.physics import model as hm
+from hopper_mj.physics.params import HopperParams
+
+
+def _resting(p: HopperParams) -> tuple[mujoco.MjModel, mujoco.MjData]:
+    """The platform (planar, rotor held, no suction) settled on the bed."""
+    m = hm.build_model(p)
+    d = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d, 0)
+    d.qvel[:] = 0.0
+    d.ctrl[:] = 0.0
+    d.act[0] = d.qpos[2]
+    with callback.installed(m):
+        mujoco.mj_step(m, d, nstep=round(0.05 / m.opt.timestep))
+    return m, d
+
+
+def test_defaults_pick_the_winkler_bed_on_granular_planes_only():
+    assert HopperParams().resolved_contact == "winkler"
+    assert HopperParams(substrate="millet").resolved_contact == "winkler"
+    assert HopperParams(substrate="glass").resolved_contact == "soft"
+    assert HopperParams(bed="heightfield").resolved_contact == "soft"
+    assert HopperParams(solref_timeconst_s=1e-4).resolved_contact == "soft"  # MuJoCo's asked
+    m = hm.build_model(HopperParams())
+    bed = m.geom("bed").id
+    assert m.geom_contype[bed] == 0 and m.geom_conaffinity[bed] == 0  # MuJoCo's contact off
+    law = aero.law_of(m)
+    lys = HopperParams().bed_contact
+    assert law.winkler.stiffness_n_m == lys.stiffness_n_m
+    assert law.winkler.damping_n_s_m == lys.damping_n_s_m
+    assert law.winkler.points.shape == (64, 4) and law.winkler.points[:, 3].sum() == 1.0
+
+
+@pytest.mark.parametrize("kw, match", [
+    (dict(contact="winkler", bed="heightfield"), r"contact='winkler' needs bed='plane'"),
+    (dict(contact="winkler", substrate="glass"), r"contact='winkler' is a granular bed's law"),
+    (dict(contact="winkler", solref_timeconst_s=1e-4),
+     r"solref_timeconst_s=0.0001 applies to contact='soft', not contact='winkler'"),
+    (dict(winkler_points=1), r"winkler_points=1"),
+    (dict(contact="springy"), r"contact='springy'")])
+def test_bad_winkler_settings_give_one_clear_line(kw, match):
+    with pytest.raises(ValueError, match=match) as err:
+        HopperParams(**kw)
+    assert "\n" not in str(err.value)
+
+
+def test_at_rest_the_bed_carries_the_weight_at_lysmers_sinkage():
+    """Settled flat: the points' forces sum to M g and the base sinks M g / k."""
+    p = HopperParams(joint="planar", initial_gap_m=0.0, aero=False)
+    m, d = _resting(p)
+    law = aero.law_of(m)
+    weight = hm.total_mass_kg(m) * p.gravity_m_s2
+    force, _ = aero.reference_wrench(m, d)
+    assert force[2] == pytest.approx(weight, rel=1e-6)
+    sink = -(d.xpos[law.body_id, 2] - 0.5 * p.platform_thickness_m)
+    assert sink == pytest.approx(weight / p.bed_contact.stiffness_n_m, rel=1e-5)
+
+
+def test_heave_force_derivatives_are_lysmers_spring_and_dashpot():
+    """Pressed in flat by e and moving down at v: dN/de = k, dN/dv = c (whole base)."""
+    p = HopperParams(joint="planar", aero=False)
+    m = hm.build_model(p)
+    d = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d, 0)
+    law = aero.law_of(m)
+    def normal(e: float, v: float) -> float:
+        d.qpos[1] = -p.initial_gap_m - e  # the slide from the body's start, T/2 + the gap
+        d.qvel[:] = 0.0
+        d.qvel[1] = -v
+        mujoco.mj_forward(m, d)
+        return float(aero.reference_wrench(m, d)[0][2])
+
+    e, v, h = 5e-6, 1e-3, 1e-7
+    k = (normal(e + h, v) - normal(e - h, v)) / (2 * h)
+    c = (normal(e, v + 1e-5) - normal(e, v - 1e-5)) / 2e-5
+    assert k == pytest.approx(law.winkler.stiffness_n_m, rel=1e-6)
+    assert c == pytest.approx(law.winkler.damping_n_s_m, rel=1e-6)
+    assert normal(-1e-6, 0.0) == 0.0  # above the bed: nothing
+    assert normal(1e-6, -1.0) == 0.0  # leaving faster than the spring follows: no tension
+
+
+def test_native_law_matches_the_python_reference_on_a_rocking_landing():
+    m = hm.build_model(HopperParams())
+    d = mujoco.MjData(m)
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        mujoco.mj_resetDataKeyframe(m, d, 0)
+        q = d.qpos[3:7] + rng.normal(scale=0.02, size=4)
+        d.qpos[3:7] = q / np.linalg.norm(q)
+        d.qpos[2] -= rng.uniform(0.0, 0.6e-3)
+        d.qvel[:6] = rng.normal(scale=[0.2, 0.2, 0.2, 5, 5, 5])
+        mujoco.mj_forward(m, d)
+        want = np.concatenate(aero.reference_wrench(m, d))
+        status, force, torque = native.wrench(m, d)
+        assert status == 1
+        assert np.abs(np.concatenate([force, torque]) - want).max() <= 1e-12 * np.abs(want).max()
+
+
+def test_recorded_contact_and_force_are_the_laws():
+    """A run's in_contact and normal_force_n come from the law on the recorded states (MuJoCo's
+    contact sensor sees nothing on this bed): the stepper and the recorder agree."""
+    t = hopper_mj.simulate(duration_s=0.1, seed=0, sample_hz=20000)
+    assert t.in_contact.any() and (~t.in_contact).any()
+    assert (t.normal_force_n[~t.in_contact] == 0).all()
+    assert (t.normal_force_n[t.in_contact] > 0).all()
+    h = hopper_mj.Hopper(HopperParams(), seed=0)
+    h.step(round(0.03 / h.timestep_s))
+    law = aero.law_of(h.model)
+    f = law.bed_net_force_n(h.position_m[None], h.quat[None], h.velocity_m_s[None],
+                            h.angular_velocity_rad_s[None])
+    assert h.normal_force_n == f[0, 2]
