@@ -36,7 +36,7 @@ from typing import Any
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spl
-from trial_common import finish, parse_args, step_gait
+from trial_common import SOFT_CONTACT, finish, parse_args, step_gait
 
 import hopper_mj
 from hopper_mj.physics.params import HopperParams
@@ -70,7 +70,7 @@ def square_integrals(n: int = 120) -> tuple[float, float]:
 def run_case(substrate: str, voltage_v: float, strength: float, floor_a: float, *,
              duration_s: float, kappa: tuple[float, float], seed: int = 0) -> dict[str, Any]:
     """One 3D run with the added masses (strength 0: the default model), measured."""
-    p = HopperParams(substrate=substrate, voltage_v=voltage_v, contact="soft")
+    p = HopperParams(substrate=substrate, voltage_v=voltage_v, **SOFT_CONTACT)
     hop = hopper_mj.Hopper(p, seed=seed)
     m, d = hop.model, hop.data
     a, lx, wy = p.amplitude_m, p.platform_length_m, p.platform_width_m

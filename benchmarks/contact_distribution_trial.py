@@ -54,7 +54,7 @@ from typing import Any
 
 import mujoco
 import numpy as np
-from trial_common import finish, parse_args, step_gait
+from trial_common import SOFT_CONTACT, finish, parse_args, step_gait
 
 import hopper_mj
 from hopper_mj.engine.trajectory import TRANSIENT_TAU
@@ -145,7 +145,7 @@ def plugin_hopper(substrate: str, voltage_v: float, v_s: float, seed: int | None
     contact at ``impedance`` (:func:`set_impedance`; None: the default model's)."""
     native.load_plugin()
     p = HopperParams(substrate=substrate, voltage_v=voltage_v, bed_shear_wave_speed_m_s=v_s,
-                     contact="soft")
+                     **SOFT_CONTACT)
     model = hbed.compile_spec(hm.build_spec(p, suction_plugin=True))
     if impedance is not None:
         set_impedance(model, p, impedance)
@@ -167,7 +167,7 @@ def stopped_hopper(v_s: float, impedance: float | None, substrate: str = "poppy"
     """The default hopper (no suction plugin) at V_s, its bed contact at ``impedance``
     (:func:`set_impedance`; None: the default model's), started from rest, rotor stopped."""
     p = HopperParams(substrate=substrate, voltage_v=5.5, bed_shear_wave_speed_m_s=v_s,
-                     contact="soft")
+                     **SOFT_CONTACT)
     hop = hopper_mj.Hopper(p, seed=None)
     if impedance is not None:
         set_impedance(hop.model, p, impedance)

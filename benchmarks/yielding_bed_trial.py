@@ -53,7 +53,7 @@ from typing import Any, NamedTuple
 
 import mujoco
 import numpy as np
-from trial_common import finish, parse_args, step_gait
+from trial_common import SOFT_CONTACT, finish, parse_args, step_gait
 
 import hopper_mj
 from hopper_core.validate import check_int, check_real
@@ -63,7 +63,7 @@ from hopper_mj.experiments.observe import o2_holds
 from hopper_mj.physics import bed as hbed
 from hopper_mj.physics import compliance, native
 from hopper_mj.physics import model as hm
-from hopper_mj.physics.params import ALPHA_X_TUNED, DEFAULT_MAX_TIMESTEP_S, HopperParams
+from hopper_mj.physics.params import DEFAULT_MAX_TIMESTEP_S, HopperParams
 from hopper_mj.physics.surface import BedSurface
 
 GRAVITY_M_S2 = 9.81
@@ -71,7 +71,8 @@ FRICTION_ANGLE_DEG = 34.0  # the angle of repose the paper quotes (Sec. 2: mu_s 
 CELL_M = 1e-3  # the bed surface's grid: finer than the points' 5 mm, coarser than a grain
 SURFACE_SPAN_M = ((-0.5, 1.5), (-0.5, 0.5))  # x, y about the start: 2 s at 30 cm/s fits
 POINTS_PER_SIDE = 8
-FRICTION_SPEED_M_S = 0.03
+FRICTION_SPEED_M_S = 0.03  # regularised Coulomb (the model uses Hall's dashpot instead)
+ALPHA_X_TUNED = SOFT_CONTACT["alpha_x"]  # the model's when this trial ran (trial_common)
 
 
 def bearing_factors(friction_angle_deg: float) -> tuple[float, float]:

@@ -14,7 +14,7 @@ from hopper_mj.engine.batch import plans_for
 from hopper_mj.engine.runner import advance, finish, plan, run
 from hopper_mj.engine.trajectory import Trajectory
 from hopper_mj.errors import SimulationDiverged
-from hopper_mj.physics import callback, compliance
+from hopper_mj.physics import callback
 from hopper_mj.physics import model as hm
 from hopper_mj.physics.params import HopperParams
 
@@ -218,8 +218,8 @@ def _platform_on_bed(force_x_n: float, *, down_n: float, motor: bool, duration_s
         d.qvel[:2] = 0.0
     # settle
     d.xfrc_applied[b, 2] = -down_n
-    with callback.installed(m):
-        mujoco.mj_step(m, d, nstep=200)
+    with callback.installed(m):  # 20 ms: 13 of the Winkler bed's heave time c / k
+        mujoco.mj_step(m, d, nstep=max(200, round(0.02 / p.resolved_timestep_s)))
     d.qvel[:2] = 0.0
     d.xfrc_applied[b, 0] = force_x_n
     f6 = np.empty(6)
@@ -261,21 +261,22 @@ def test_coulomb_friction_static_below_and_sliding_above():
 
 
 @pytest.mark.parametrize("push", [0.5, 0.8, 1.2])
-def test_winkler_friction_follows_its_regularised_coulomb_law(push):
-    """The Winkler bed's friction, F_t = mu N v / sqrt(v^2 + v_eps^2): a platform resting on
-    it (N = W) and pushed by F from rest follows M dv/dt = F - mu W v / sqrt(v^2 + v_eps^2)
-    (towards v_eps F / sqrt((mu W)^2 - F^2) below mu W; sliding ever faster above)."""
+def test_winkler_friction_is_halls_dashpot_up_to_coulombs_limit(push):
+    """The Winkler bed's friction, -min(c_t |v|, mu N) v / |v| with c_t Hall's horizontal
+    dashpot: a platform resting on it (N = W) and pushed by F from rest follows
+    M dv/dt = F - min(c_t v, mu W) (towards F / c_t below mu W; sliding ever faster above)."""
     p = HopperParams()
     w = p.mass_kg * p.gravity_m_s2
     f = push * p.mu * w
     p, _, vx, dur, _, _ = _platform_on_bed(f, down_n=0.0, motor=False, duration_s=0.03,
                                            contact="winkler")
-    v_eps = compliance.WINKLER_SLIP_SPEED_M_S
+    c_t = p.bed_contact.shear_damping_n_s_m
     ode = scipy.integrate.solve_ivp(
-        lambda _, v: [(f - p.mu * w * v[0] / math.hypot(v[0], v_eps)) / p.mass_kg],
-        (0.0, dur), [0.0], rtol=1e-10, atol=1e-12)
-    assert vx[-1] == pytest.approx(ode.y[0, -1], rel=2e-4)  # measured 0.5-5e-5
-    assert vx[-1] > 0.5 * v_eps  # well past the start
+        lambda _, v: [(f - min(c_t * v[0], p.mu * w)) / p.mass_kg], (0.0, dur), [0.0],
+        rtol=1e-10, atol=1e-12, max_step=1e-4)
+    assert vx[-1] == pytest.approx(ode.y[0, -1], rel=2e-4)
+    if push < 1:
+        assert vx[-1] == pytest.approx(f / c_t, rel=1e-3)  # crept to its steady speed
 
 
 def test_coulomb_friction_under_the_motor_load():

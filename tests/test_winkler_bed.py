@@ -1,6 +1,7 @@
 """The granular bed's Winkler contact (HopperParams.contact = "winkler", the default on
-granular plane beds): Lysmer's heave spring and dashpot over the base's points, regularised
-Coulomb friction, in the suction's law (hopper_mj/physics/aero.py and its C twin)."""
+granular plane beds): Lysmer's heave spring and dashpot over the base's points, Hall's
+horizontal dashpot up to Coulomb's limit, in the suction's law (hopper_mj/physics/aero.py and
+its C twin)."""
 
 from __future__ import annotations
 

@@ -21,7 +21,8 @@ def tune_alpha_x(target_speed_a_omega: float = MEASURED_SPEED_A_OMEGA, *, lo: fl
     """Bisect alpha_x so the speed (A omega) meets the target (default poppy, 5.5 V).
 
     Assumes the speed falls with alpha_x between ``lo`` and ``hi`` (checked at the ends).
-    Returns (alpha_x, [(alpha_x, speed), ...] of every run).
+    Returns (alpha_x, [(alpha_x, speed), ...] of every run). Where even ``lo`` is slower
+    than the target, the drag can only slow it further: the fit is ``lo``, its bound.
     """
     base = {"substrate": "poppy", "voltage_v": 5.5, **params}
 
@@ -29,7 +30,10 @@ def tune_alpha_x(target_speed_a_omega: float = MEASURED_SPEED_A_OMEGA, *, lo: fl
         t = simulate(alpha_x=ax, duration_s=duration_s, seed=seed, **base)
         return float(t.metrics()["speed_a_omega"])
 
-    hist = [(lo, speed(lo)), (hi, speed(hi))]
+    hist = [(lo, speed(lo))]
+    if hist[0][1] < target_speed_a_omega:
+        return lo, hist
+    hist.append((hi, speed(hi)))
     if not (hist[0][1] >= target_speed_a_omega >= hist[1][1]):
         raise ValueError(f"target speed {target_speed_a_omega} is not bracketed by alpha_x in "
                          f"[{lo}, {hi}] (speeds {hist[0][1]:.3f}, {hist[1][1]:.3f})")

@@ -39,8 +39,10 @@ from hopper_mj.physics.params import HopperParams
 
 FAST_V = 5.5
 FAST_BEDS = ("poppy", "millet")  # the two beds whose 5.5 V gallop O2 misses at the default
-SHEAR_WAVE_SPEEDS_M_S = (3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 10.0, compliance.SHEAR_WAVE_SPEED_M_S)
-"""V_s from below the plausible range's soft end to the default."""
+SHEAR_WAVE_SPEEDS_M_S = (3.0, 4.0, 6.0, 8.0, compliance.SHEAR_WAVE_SPEED_M_S, 20.0,
+                         compliance.SHEAR_WAVE_SPEED_RANGE_M_S[1], 71.5)
+"""V_s from below the plausible range's soft end to beyond its stiff end: 71.5 m/s, where
+Lysmer's solref time constant is issue 12's stiffest, 2.5e-5 s."""
 VOLTAGE_V = 3.0
 SUCTION_SCALES = (1.0, 0.5, 0.35, 0.25, 0.18, 0.125, 0.09)
 """alpha_z / the law's alpha_z, from the law down to the tenth at which the flat gait is gone."""
@@ -68,15 +70,16 @@ def bed_markdown(res: dict[str, dict[str, Any]]) -> str:
     """The V_s scan's section of docs/validation.md (computed text only)."""
     lines = ["## O2 at 5.5 V against the bed's stiffness", "",
              f"Poppy seeds and millet at {FAST_V:g} V, free joint, seed 0, across the bed's "
-             "shear-wave speed V_s (hopper_mj.experiments.gait_scans). Per V_s: the contact "
-             "time constant, the bed's relaxation time c / k in motor periods, then per bed "
+             "shear-wave speed V_s (hopper_mj.experiments.gait_scans). Per V_s: Lysmer's "
+             "solref time constant, the bed's relaxation time c / k in motor periods, the "
+             "timestep, then per bed "
              "the longest one-period run (periods), its highest hop (A), hops per period, "
              "the median change of the LED's loop top from one period to the next (A), "
              "tilt amplitude (deg) and whether O2's criterion holds.", "",
-             "| V_s (m/s) | timeconst (s) | c / k (periods) | "
+             "| V_s (m/s) | timeconst (s) | c / k (periods) | dt (s) | "
              + " | ".join(f"{b}: run, hop, per period, LED, tilt, O2" for b in FAST_BEDS)
              + " |",
-             "|---" * (3 + len(FAST_BEDS)) + "|"]
+             "|---" * (4 + len(FAST_BEDS)) + "|"]
     stiffest = {}
     for v in SHEAR_WAVE_SPEEDS_M_S:
         p = res[f"{FAST_BEDS[0]}_vs{v:g}"]["params"]
@@ -89,8 +92,9 @@ def bed_markdown(res: dict[str, dict[str, Any]]) -> str:
             cells.append(f"{m['period1_periods']}, {m['period1_max_apex_a']:.2f}, "
                          f"{m['hops_per_period']:.2f}, {m['led_top_change_a']:.2f}, "
                          f"{m['tilt_amplitude_deg']:.2f}, {'yes' if ok else 'no'}")
-        lines.append(f"| {v:g} | {p.resolved_solref_timeconst_s:.3g} | "
-                     f"{relaxation_periods(p):.2f} | " + " | ".join(cells) + " |")
+        lines.append(f"| {v:g} | {p.bed_contact.timeconst_s:.3g} | "
+                     f"{relaxation_periods(p):.2f} | {p.resolved_timestep_s:g} | "
+                     + " | ".join(cells) + " |")
     lines += ["", "- The stiffest V_s at which O2's criterion holds: " + "; ".join(
         f"{b} {stiffest[b]:g} m/s" if b in stiffest else f"{b} none" for b in FAST_BEDS) + "."]
     return "\n".join(lines + [""])

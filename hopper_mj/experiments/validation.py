@@ -308,6 +308,16 @@ def scorecard(*, quick: bool = False, overrides: dict[str, Any] | None = None,
     return [obs(res) for obs in OBSERVATIONS]
 
 
+def _fit_3d(fit: tuple[float, list[tuple[float, float]]]) -> str:
+    """tune_alpha_x's result as a cell: the value, and where it is its bound, why."""
+    alpha_x, hist = fit
+    if len(hist) > 1:
+        return f"{alpha_x:.4g}"
+    speed_cm_s = 100 * hist[0][1] * HopperParams().amplitude_m * HopperParams().omega_rad_s
+    return (f"{alpha_x:g}, its bound: at alpha_x = {alpha_x:g} the model moves at "
+            f"{speed_cm_s:.1f} cm/s, slower than 30 (a drag only slows it)")
+
+
 def alpha_x_fits() -> list[tuple[str, str]]:
     """alpha_x fitted to the paper's speed by each model: (what, value) rows (Sec. 4.1)."""
     from hopper_mj.experiments.calibration import MEASURED_SPEED_A_OMEGA, tune_alpha_x
@@ -327,9 +337,10 @@ def alpha_x_fits() -> list[tuple[str, str]]:
             (f"2D at this model's parameters (cubic, alpha_z {rp.alpha_z:.3f}, h "
              f"{rp.h_m:.3f}, {periods:.0f} periods, to {MEASURED_SPEED_A_OMEGA:.3f})",
              lambda: fit_alpha_x(MEASURED_SPEED_A_OMEGA, periods=periods, **mapped)),
-            ("3D, this model (tune_alpha_x, 2 s runs)", lambda: tune_alpha_x()[0])):
+            ("3D, this model (tune_alpha_x, 2 s runs)", lambda: _fit_3d(tune_alpha_x()))):
         try:
-            rows.append((what, f"{call():.4g}"))
+            value = call()
+            rows.append((what, value if isinstance(value, str) else f"{value:.4g}"))
         except ValueError as exc:
             rows.append((what, f"not reached ({exc})"))
     rows.append(("3D default (ALPHA_X_TUNED)", f"{p.alpha_x:g}"))
@@ -337,6 +348,18 @@ def alpha_x_fits() -> list[tuple[str, str]]:
 
 
 # --- the document ------------------------------------------------------------------------------
+def _bed_words(p: HopperParams) -> str:
+    """How the default granular bed touches the base, for the document's header."""
+    v = f"bed V_s = {p.bed_shear_wave_speed_m_s:g} m/s"
+    if p.resolved_contact == "winkler":
+        lys = p.bed_contact
+        return (f"{v}: the Winkler bed, Lysmer's k {lys.stiffness_n_m:.3g} N/m and c "
+                f"{lys.damping_n_s_m:.3g} N s/m over {p.winkler_points} x {p.winkler_points} "
+                "points of the base")
+    return (f"{v}: solref ({p.resolved_solref_timeconst_s:.3g} s, "
+            f"{p.resolved_solref_dampratio:.3g})")
+
+
 def _cell(s: str) -> str:
     return s.replace("|", "/")
 
@@ -356,8 +379,7 @@ def markdown(rows: Sequence[Row], *, quick: bool, command: str,
         "edit: the reading is in docs/validation_reading.md.",
         "",
         f"One parameter set: the defaults (alpha_x = {p.alpha_x:g}, the only fitted number; "
-        f"bed V_s = {p.bed_shear_wave_speed_m_s:g} m/s: solref ({p.resolved_solref_timeconst_s:.3g}"
-        f" s, {p.resolved_solref_dampratio:.3g}); cubic cutoff, poppy seeds at 5.5 V: alpha_z "
+        f"{_bed_words(p)}; cubic cutoff, poppy seeds at 5.5 V: alpha_z "
         f"{p.resolved_alpha_z:.3f}, h {p.resolved_h_m:.3f} A, Gamma {p.gamma:.1f}; timestep "
         f"{p.resolved_timestep_s:g} s). The 2D column is the reduced model (paper scheme) at "
         "the same parameters through the cross-check's mapping.",
@@ -375,10 +397,11 @@ def markdown(rows: Sequence[Row], *, quick: bool, command: str,
         lines += ["", "## Across the bed's plausible stiffness", "",
                   "The same scorecard with the bed's shear-wave speed V_s at the ends of its "
                   "plausible range (hopper_mj.physics.compliance):", "",
-                  "| V_s (m/s) | solref timeconst (s) | " + " | ".join(r.key for r in rows)
+                  "| V_s (m/s) | Lysmer's solref timeconst (s) | "
+                  + " | ".join(r.key for r in rows)
                   + " | passed |", "|---" * (len(rows) + 3) + "|"]
         for v, rs in sorted(sensitivity.items()):
-            tc = dataclasses.replace(p, bed_shear_wave_speed_m_s=v).resolved_solref_timeconst_s
+            tc = dataclasses.replace(p, bed_shear_wave_speed_m_s=v).bed_contact.timeconst_s
             lines.append(f"| {v:g} | {tc:.3g} | "
                          + " | ".join("yes" if r.passed else "no" for r in rs)
                          + f" | {sum(r.passed for r in rs)} |")

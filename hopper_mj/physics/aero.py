@@ -20,8 +20,9 @@ The same callback carries the granular bed's contact where the model asks for it
 points on the underside, point j of area weight w_j pushed up by its penetration e_j below
 the plane and its downward speed, N_j = max(w_j (k e_j - c de_j/dt), 0) for e_j > 0 (a
 Winkler bed whose whole-base heave is Lysmer's spring k and dashpot c,
-:mod:`hopper_mj.physics.compliance`), and held by regularised Coulomb friction
-F_j = -mu N_j v_t / sqrt(|v_t|^2 + v_eps^2) (:meth:`AeroLaw.bed_forces`).
+:mod:`hopper_mj.physics.compliance`), and held along the bed by its horizontal dashpot
+(Hall's c_t, shared alike) up to Coulomb's limit, F_j = -min(w_j c_t |v_t|, mu N_j) v_t / |v_t|
+(:meth:`AeroLaw.bed_forces`).
 
 Parameters live in the model itself, in the custom numeric field ``hopper_aero`` written
 by the builder, so any number of models in one process each get their own law, and a
@@ -44,7 +45,7 @@ native (C) implementation can read the same numbers. Layout (version 3), a flat 
     [14] k, its heave spring on the whole base (N/m)
     [15] c, its heave dashpot on the whole base (N s/m)
     [16] mu, Coulomb's friction coefficient
-    [17] v_eps, the friction's regularising speed (m/s)
+    [17] c_t, its horizontal dashpot on the whole base (N s/m)
     [18 + 4k .. 21 + 4k] patch k: x, y, z in the platform body frame (m), weight w_k
     then [18 + 4 n_patch + 4j ..] point j: x, y, z in the platform body frame (m), weight w_j
 
@@ -91,13 +92,13 @@ def patch_grid(length_m: float, width_m: float, thickness_m: float, n: int) -> n
 @dataclass(frozen=True)
 class WinklerBed:
     """The bed's contact carried by the law (module docstring): the whole base's heave
-    spring (N/m) and dashpot (N s/m), Coulomb's mu, the regularising speed (m/s) and the
-    points (m, 4): x, y, z in the platform frame and area weight."""
+    spring (N/m) and dashpot (N s/m), Coulomb's mu, the whole base's horizontal dashpot
+    (N s/m) and the points (m, 4): x, y, z in the platform frame and area weight."""
 
     stiffness_n_m: float
     damping_n_s_m: float
     mu: float
-    slip_speed_m_s: float
+    shear_damping_n_s_m: float
     points: np.ndarray
 
 
@@ -111,7 +112,7 @@ def pack(*, body_id: int, bed_geom_id: int, mass_kg: float, omega_rad_s: float, 
               else np.asarray(winkler.points, dtype=float).reshape(-1, PATCH_STRIDE))
     bed = ([0, 0, 0.0, 0.0, 0.0, 0.0] if winkler is None else
            [BED_LAW_CODES["winkler"], len(points), winkler.stiffness_n_m,
-            winkler.damping_n_s_m, winkler.mu, winkler.slip_speed_m_s])
+            winkler.damping_n_s_m, winkler.mu, winkler.shear_damping_n_s_m])
     header = [LAYOUT_VERSION, body_id, bed_geom_id, len(patches), mass_kg, omega_rad_s,
               alpha_z, alpha_x, amplitude_m, CUTOFF_CODES[cutoff], h, shape_geom_id, *bed]
     return np.concatenate([np.asarray(header, dtype=float), patches.ravel(), points.ravel()])
@@ -165,7 +166,7 @@ class AeroLaw:
         winkler = None
         if int(data[12]) == BED_LAW_CODES["winkler"]:
             winkler = WinklerBed(stiffness_n_m=data[14], damping_n_s_m=data[15], mu=data[16],
-                                 slip_speed_m_s=data[17], points=rows[n:].copy())
+                                 shear_damping_n_s_m=data[17], points=rows[n:].copy())
         codes = {v: k for k, v in CUTOFF_CODES.items()}
         bed_id, shape_id = int(data[2]), int(data[11])
         bed = BedSurface("none") if bed_id < 0 else BedSurface.from_model(model, bed_id)
@@ -222,7 +223,8 @@ class AeroLaw:
         at ``lin_vel`` (..., 3) (the frame origin) and ``ang_vel`` (..., 3): point j at
         lever r_j = R p_j, depth e_j = z_bed - z_j below the level plane, moving at v_j,
         takes N_j = max(w_j (k e_j - c v_jz), 0) where e_j > 0, and the friction
-        -mu N_j (v_jx, v_jy) / sqrt(v_jx^2 + v_jy^2 + v_eps^2). Zero without the bed."""
+        -min(w_j c_t |v_jt|, mu N_j) v_jt / |v_jt| on its horizontal velocity v_jt (a
+        point that bears and does not slide takes none). Zero without the bed."""
         bed = self.winkler
         lead = np.shape(xpos)[:-1]
         if bed is None:
@@ -234,8 +236,11 @@ class AeroLaw:
         weight = bed.points[:, 3]
         push = (weight * bed.stiffness_n_m) * depth - (weight * bed.damping_n_s_m) * vel[..., 2]
         normal = np.where(depth > 0.0, np.maximum(push, 0.0), 0.0)
-        slip = np.sqrt(vel[..., 0] ** 2 + vel[..., 1] ** 2 + bed.slip_speed_m_s**2)
-        hold = -bed.mu * normal / slip
+        slip = np.sqrt(vel[..., 0] ** 2 + vel[..., 1] ** 2)
+        drag = np.broadcast_to(weight * bed.shear_damping_n_s_m, slip.shape)
+        limit = bed.mu * normal
+        capped = drag * slip > limit
+        hold = -np.where(capped, limit / np.where(capped, slip, 1.0), drag)
         return r, np.stack([hold * vel[..., 0], hold * vel[..., 1], normal], axis=-1)
 
     def bed_net_force_n(self, pos: np.ndarray, quat: np.ndarray, lin_vel: np.ndarray,

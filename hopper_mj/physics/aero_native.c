@@ -362,13 +362,13 @@ static inline int plane_input(const mjModel* m, const mjData* d, const mjtNum* p
 // The Winkler bed (law p[12] = 1) on its points, added to force and torque (about the
 // platform origin, world frame): AeroLaw.bed_forces of hopper_mj/physics/aero.py, point by
 // point. Point j at lever r = R p_j, depth e = plane_z - z_j, moving at v_j, is pushed up by
-// N = w_j k e - w_j c v_jz where e > 0 and N > 0, and held by the regularised Coulomb
-// friction -mu N (v_jx, v_jy) / sqrt(v_jx^2 + v_jy^2 + v_eps^2).
+// N = w_j k e - w_j c v_jz where e > 0 and N > 0, and held by the horizontal dashpot up to
+// Coulomb's limit: -min(w_j c_t |v_jt|, mu N) v_jt / |v_jt|, v_jt = (v_jx, v_jy).
 static void add_bed_forces(const mjtNum* p, int n_patch, const mjtNum xpos[3],
                            const mjtNum R[9], const mjtNum v[3], const mjtNum w[3],
                            mjtNum plane_z, mjtNum force[3], mjtNum torque[3]) {
   int n_point = (int)p[13];
-  mjtNum k = p[14], c = p[15], mu = p[16], slip2 = p[17] * p[17];
+  mjtNum k = p[14], c = p[15], mu = p[16], ct = p[17];
   const mjtNum* pts = p + HOPPER_HEADER_SIZE + HOPPER_PATCH_STRIDE * n_patch;
   for (int j = 0; j < n_point; j++) {
     const mjtNum* pk = pts + HOPPER_PATCH_STRIDE * j;
@@ -382,7 +382,8 @@ static void add_bed_forces(const mjtNum* p, int n_patch, const mjtNum xpos[3],
     if (!(normal > 0)) continue;  // leaving faster than the spring follows: no tension
     mjtNum vx = v[0] + (w[1] * rz - w[2] * ry);
     mjtNum vy = v[1] + (w[2] * rx - w[0] * rz);
-    mjtNum hold = -mu * normal / sqrt(vx * vx + vy * vy + slip2);
+    mjtNum slip = sqrt(vx * vx + vy * vy), drag = pk[3] * ct, limit = mu * normal;
+    mjtNum hold = -(drag * slip > limit ? limit / slip : drag);
     mjtNum f0 = hold * vx, f1 = hold * vy, f2 = normal;
     force[0] += f0, force[1] += f1, force[2] += f2;
     torque[0] += ry * f2 - rz * f1;

@@ -8,6 +8,9 @@ bed), r = sqrt(L W / pi): Lysmer's analog (Lysmer & Richart, J. Soil Mech. Found
 damping ratio zeta = c / (2 sqrt(k M)) = 0.425 / sqrt(b), b = (1 - nu) M / (4 rho r^3), does
 not depend on G: a 1.4 g base on a 4 cm footprint (b = 0.036) is overdamped, zeta = 2.25.
 
+On granular plane beds the model applies k and c themselves, shared over 8 x 8 points of the
+base (the Winkler bed of :mod:`hopper_mj.physics.aero`, contact="winkler"). Elsewhere
+(heightfields, contact="soft") MuJoCo's soft contact carries them through its solref:
 MuJoCo's soft contact (Computation, "Solver parameters") moves the contact's normal
 acceleration as a1 = (1 - d) a0 - d (b_mj v + k_mj x), b_mj = 2 / (dmax tc),
 k_mj = d / (dmax^2 tc^2 zeta^2), d the impedance (solimp; 0.9 at these sub-mm depths). Its
@@ -52,10 +55,6 @@ SHEAR_WAVE_SPEED_RANGE_M_S = (4.0, 40.0)
 """Plausible V_s under this base (module docstring); the scorecard is shown across it."""
 MUJOCO_IMPEDANCE = 0.9  # d = solimp dmin at depths << solimp width (1 mm): MuJoCo's default
 MUJOCO_IMPEDANCE_MAX = 0.95  # solimp dmax, MuJoCo's default
-WINKLER_SLIP_SPEED_M_S = 0.03
-"""The Winkler bed's friction, mu N v / sqrt(v^2 + v_eps^2): Coulomb's law regularised below
-v_eps, ours. Explicit in RK4 it needs mu N dt / (M v_eps) below ~2.8 (0.45 at 98 g's load
-and dt 2e-5 s); docs/yielding_bed.md scans 1-10 cm/s and O2's verdict does not move."""
 SOLID_TIMECONST_S = 1.0e-4
 """Solid plates: the foam on glass is stiffer than this; numerical (between the bed's default
 and stiff end, where docs/convergence.md checks the timestep rule)."""
@@ -70,19 +69,24 @@ class BedContact:
     damping_n_s_m: float
     dampratio: float
     timeconst_s: float
+    shear_damping_n_s_m: float  # Hall's horizontal dashpot (the Winkler bed's friction)
 
 
 def lysmer_contact(*, length_m: float, width_m: float, mass_kg: float,
                    shear_wave_speed_m_s: float = SHEAR_WAVE_SPEED_M_S,
                    bulk_density_kg_m3: float = BED_BULK_DENSITY_KG_M3,
                    poisson_ratio: float = BED_POISSON_RATIO) -> BedContact:
-    """Lysmer's spring and dashpot for this base, and the MuJoCo (timeconst, dampratio)."""
+    """Lysmer's spring and dashpot for this base, the MuJoCo (timeconst, dampratio), and
+    Hall's horizontal dashpot c_t = 18.4 (1 - nu) r^2 sqrt(rho G) / (7 - 8 nu) (Richart,
+    Hall & Woods 1970, Ch. 7)."""
     v_s = check_real("bed_shear_wave_speed_m_s", shear_wave_speed_m_s, lo=0, lo_open=True,
                      hi=1e3)
     r = math.sqrt(length_m * width_m / math.pi)
     g = bulk_density_kg_m3 * v_s**2
     k = 4.0 * g * r / (1.0 - poisson_ratio)
     c = 3.4 * r * r * math.sqrt(bulk_density_kg_m3 * g) / (1.0 - poisson_ratio)
-    return BedContact(stiffness_n_m=k, damping_n_s_m=c,
+    nu = poisson_ratio
+    c_t = 18.4 * (1.0 - nu) * r * r * math.sqrt(bulk_density_kg_m3 * g) / (7.0 - 8.0 * nu)
+    return BedContact(stiffness_n_m=k, damping_n_s_m=c, shear_damping_n_s_m=c_t,
                       dampratio=c / (2.0 * math.sqrt(k * mass_kg)),
                       timeconst_s=2.0 * (MUJOCO_IMPEDANCE / MUJOCO_IMPEDANCE_MAX) * mass_kg / c)

@@ -33,7 +33,7 @@ import scipy.linalg
 
 from hopper_core import paper
 from hopper_mj.io import atomic_write_bytes
-from hopper_mj.physics import aero, compliance, native
+from hopper_mj.physics import aero, native
 from hopper_mj.physics import bed as hbed
 from hopper_mj.physics.bed import (
     add_bed,
@@ -403,7 +403,7 @@ def _fill_aero_numeric(spec: mujoco.MjSpec, p: HopperParams, *, scene: bool) -> 
         lys = p.bed_contact
         winkler = aero.WinklerBed(stiffness_n_m=lys.stiffness_n_m,
                                   damping_n_s_m=lys.damping_n_s_m, mu=p.mu,
-                                  slip_speed_m_s=compliance.WINKLER_SLIP_SPEED_M_S,
+                                  shear_damping_n_s_m=lys.shear_damping_n_s_m,
                                   points=winkler_points(p))
     data = aero.pack(
         winkler=winkler,

@@ -63,10 +63,11 @@ DEFAULT_MAX_TIMESTEP_S = 4.0e-5  # the default timestep's cap (docs/mujoco_model
 # keeps it at ~1.1; model.check_suction_stability checks the built model's rate.
 WINKLER_TIMESTEP_M = 2.5e-4
 
-# alpha_x (Eq. ax), refitted once so the default model moves at the paper's 30 cm/s on poppy
-# seeds at 5.5 V (Sec. 4.1): hopper_mj.experiments.calibration.tune_alpha_x() (2 s runs)
-# bisects to 0.0217; the only fitted number of the 3D model (docs/validation.md).
-ALPHA_X_TUNED = 0.022
+# alpha_x (Eq. ax), refitted once for the paper's 30 cm/s on poppy seeds at 5.5 V (Sec. 4.1)
+# on the Winkler bed: hopper_mj.experiments.calibration.tune_alpha_x() (2 s runs) finds even
+# alpha_x = 0 slower (27.9 cm/s, inside O1's 10 %), so the fit is its bound, 0: the 3D model
+# needs no horizontal drag (on MuJoCo's soft contact it was 0.022; docs/validation.md).
+ALPHA_X_TUNED = 0.0
 
 
 @dataclass(frozen=True)
@@ -85,8 +86,9 @@ class HopperParams:
     Contact: Coulomb friction ``mu`` (Sec. 2: mu_s ~ 0.7) and ``contact`` (None:
     :attr:`resolved_contact`): "winkler" (granular plane beds) is the bed's own law as a
     force on ``winkler_points`` x ``winkler_points`` points of the base, Lysmer's heave
-    spring and dashpot shared over them and regularised Coulomb friction
-    (:mod:`hopper_mj.physics.aero`; MuJoCo's bed contact off); "soft" is MuJoCo's soft contact with
+    spring and dashpot shared over them and Hall's horizontal dashpot up to Coulomb's
+    limit (:mod:`hopper_mj.physics.aero`; MuJoCo's bed contact off); "soft" is MuJoCo's
+    soft contact with
     ``solref`` = (``solref_timeconst_s``, ``solref_dampratio``), None: the bed's
     compliance (:attr:`bed_contact`, from ``bed_shear_wave_speed_m_s``); "rigid" (planar
     joint, plane bed) is the rigid limit of the 2D model's impact rule, Eq. (du): a frictionless
