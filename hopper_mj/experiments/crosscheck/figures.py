@@ -37,7 +37,7 @@ def speed_scatter(grid: dict[str, list[dict[str, Any]]], out: Any) -> str:
     fig, axes = plt.subplots(1, 2, figsize=(10, 4.5), layout="constrained")
     ref = grid["events"]
     for key, label, style in (("paper", "reduced, paper scheme", dict(marker="x", c="0.4")),
-                              ("mujoco", "MuJoCo planar, default contact",
+                              ("mujoco", "MuJoCo planar, soft contact",
                                dict(marker="o", facecolors="none", edgecolors="C3")),
                               ("mujoco_rigid", "MuJoCo planar, rigid contact",
                                dict(marker="s", c="C0"))):
@@ -59,7 +59,7 @@ def overlays(rows: Sequence[Mapping[str, Any]], out: Path) -> str:
     pts = list(dict.fromkeys(tuple(r["point"]) for r in rows))
     fig, axes = plt.subplots(2, len(pts), figsize=(3.6 * len(pts), 6), layout="constrained",
                              squeeze=False)
-    styles = {"reduced (events)": ("k", 2.2), "MuJoCo default contact": ("C3", 1.2),
+    styles = {"reduced (events)": ("k", 2.2), "MuJoCo soft contact": ("C3", 1.2),
               "MuJoCo rigid contact": ("C0", 1.2)}
     for j, pt in enumerate(pts):
         for r in rows:
@@ -84,7 +84,7 @@ def bifurcation(bif: dict[str, dict[str, list[dict[str, Any]]]], scan: str,
     vals = [r[scan] for r in data["events"]]
     step = (max(vals) - min(vals)) / max(len(vals) - 1, 1)
     styles = {"events": ("k", "reduced (events)", 0.0), "paper": ("0.55", "reduced (paper)", -0.2),
-              "mujoco": ("C3", "MuJoCo default contact", 0.2),
+              "mujoco": ("C3", "MuJoCo soft contact", 0.2),
               "mujoco_rigid": ("C0", "MuJoCo rigid contact", 0.4)}
     log = scan == "gamma"
     for key, (colour, label, shift) in styles.items():
@@ -115,7 +115,7 @@ def free_vs_planar(free: dict[str, list[dict[str, Any]]], out: Any) -> str:
                              squeeze=False)
     ax = axes[0, 0]
     ax.set(xlabel="planar speed [A omega]", ylabel="free-joint speed [A omega]",
-           title="3D vs planar (default contact)")
+           title="3D vs planar (soft contact)")
     axes[1, 0].set(xlabel="planar median hop [A]", ylabel="free-joint median hop [A]")
     ax.axis("on")
     if geo:

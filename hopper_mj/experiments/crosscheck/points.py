@@ -38,8 +38,9 @@ The same number as the stroboscopic tolerance hopper_core.metrics.STROBE_TOL."""
 
 
 DEFAULT_TIMECONST_S = HopperParams().resolved_solref_timeconst_s
-"""The project's default contact on the cross-check's bed (poppy seeds: the granular-bed
-compliance, hopper_core.paper.GRANULAR_CONTACT_TIMECONST_S)."""
+"""The cross-check's soft contact: MuJoCo's, with the default bed's Lysmer solref (poppy
+seeds; the 3D model's own default on a granular plane is the Winkler bed, which the planar
+cross-check leaves out)."""
 STIFF_TIMECONST_S = 6.25e-6
 """The stiff contact of the cross-check: omega timeconst = 0.011 (1/16 of the default)."""
 STEPS_PER_TIMECONST = 5
@@ -92,7 +93,7 @@ def planar_vs_reduced(params: ReducedParams, periods: float = 300.0, *,
     docstring); metrics skip the first :data:`TRANSIENT_PERIODS`. The MuJoCo ``contact``
     (:func:`contact_settings`): "rigid" (default), the limit that the reduced model's
     plastic impact, Eq. (du), assumes; "soft" with time constant ``contact_timeconst_s``
-    (the project's default contact, :data:`DEFAULT_TIMECONST_S`, or e.g.
+    (the default bed's Lysmer solref, :data:`DEFAULT_TIMECONST_S`, or e.g.
     :data:`STIFF_TIMECONST_S`); "hard". ``overrides`` are further HopperParams fields and
     win over the contact's. Returns ``{"reduced": metrics, "mujoco": metrics,
     "params": params.to_dict(), "hopper_params": HopperParams.to_dict()}``, each metrics

@@ -43,6 +43,7 @@ from hopper_mj.experiments.crosscheck.points import (
     SENSITIVE_SEPARATION,
     STEPS_PER_TIMECONST,
     TRANSIENT_PERIODS,
+    contact_overrides,
     crosscheck_point,
     overlay_point,
 )
@@ -61,7 +62,7 @@ from reduced.params import ALPHA_X_FIT
 REGENERATE = "hopper-mj compare --out docs/crosscheck"
 CONVERGENCE_POINTS = OVERLAY_POINTS[:2] + ((12.0, 3.0, 0.0),)
 """(Gamma, alpha_z, alpha_x) of the contact time-constant series."""
-OVERLAY_CONTACTS = {"MuJoCo default contact": "soft", "MuJoCo rigid contact": "rigid"}
+OVERLAY_CONTACTS = {"MuJoCo soft contact": "soft", "MuJoCo rigid contact": "rigid"}
 
 
 def _grid_points(plan: ReportPlan) -> list[dict[str, Any]]:
@@ -279,6 +280,7 @@ def _markdown(plan: ReportPlan, grid: dict[str, list[dict[str, Any]]], stats: di
               quick: bool) -> str:
     hp = hopper_params_for(ReducedParams())
     w = hp.omega_rad_s
+    soft_dt = contact_overrides(DEFAULT_TIMECONST_S)["timestep_s"]
     g_lo, g_hi = (hp.amplitude_m * w**2 / g for g in (min(plan.gammas), max(plan.gammas)))
     parts = [
         "# Cross-check: the MuJoCo model against the 2D reduced model\n",
@@ -293,9 +295,9 @@ def _markdown(plan: ReportPlan, grid: dict[str, list[dict[str, Any]]], stats: di
         f"| A omega | {100 * hp.amplitude_m * w:.1f} cm/s |\n"
         f"| g = A omega^2 / Gamma | {g_lo:.3g} m/s^2 at Gamma {min(plan.gammas):g}, "
         f"{g_hi:.3g} m/s^2 at Gamma {max(plan.gammas):g} |\n"
-        f"| default contact | timeconst {DEFAULT_TIMECONST_S:g} s (omega timeconst "
-        f"{w * DEFAULT_TIMECONST_S:.3f}), dt {hp.resolved_timestep_s:g} s (omega dt "
-        f"{w * hp.resolved_timestep_s:.3f}) |\n"
+        f"| soft contact | MuJoCo's, Lysmer's solref at the default bed: timeconst "
+        f"{DEFAULT_TIMECONST_S:g} s (omega timeconst {w * DEFAULT_TIMECONST_S:.3f}), dt "
+        f"{soft_dt:g} s (omega dt {w * soft_dt:.3f}) |\n"
         f"| rigid contact | frictionless velocity-level normal contact, Coulomb friction on "
         f"the x slide (hopper.coulomb), Euler, dt = 1 / ({RIGID_STEPS_PER_PERIOD} f) = "
         f"{1 / (RIGID_STEPS_PER_PERIOD * hp.resolved_frequency_hz):.3g} s |\n",

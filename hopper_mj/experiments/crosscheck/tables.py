@@ -12,7 +12,7 @@ from hopper_mj.experiments.crosscheck.points import DEFAULT_TIMECONST_S, RIGID_S
 from hopper_mj.experiments.crosscheck.stats import _f, truthy
 
 VARIANT_NAMES = {"paper": "reduced, paper scheme (d tau 0.01)",
-                 "mujoco": f"MuJoCo planar, default contact ({DEFAULT_TIMECONST_S:g} s)",
+                 "mujoco": f"MuJoCo planar, soft contact ({DEFAULT_TIMECONST_S:g} s)",
                  "mujoco_rigid": f"MuJoCo planar, rigid contact ({RIGID_STEPS_PER_PERIOD} steps "
                                  "per period)"}
 
