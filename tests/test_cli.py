@@ -111,9 +111,12 @@ def test_ctrl_c_stops_cleanly_leaving_no_half_written_file(tmp_path):
     import signal
     import time
 
+    # A shell's background job inherits SIGINT ignored (so Python never raises
+    # KeyboardInterrupt); the child gets the default disposition whatever launched the tests.
     proc = subprocess.Popen([sys.executable, "-m", "hopper_mj.cli", "run", "--duration-s", "60",
                              "--out", str(tmp_path), "--name", "long"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     time.sleep(4.0)  # well into the stepping
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
