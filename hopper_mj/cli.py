@@ -626,8 +626,9 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Run every configuration the paper's observations need "
                        "(free joint, default parameters, 2 s; the 2D model beside) and write "
                        "OUT/validation.md with a JSON sidecar: one row per observation, and "
-                       "the scorecard at the ends of the bed's plausible stiffness (not with "
-                       "--quick). docs/validation.md is made with --out docs.")
+                       "the scorecard at the ends of the bed's plausible stiffness and across "
+                       "the fitted alpha_x's range (not with --quick). docs/validation.md is "
+                       "made with --out docs.")
     p.add_argument("--out", default=str(DEFAULT_OUT / "validation"), help="output directory")
     p.add_argument("--quick", action="store_true",
                    help="0.6 s runs and the default stiffness only (a smoke test)")

@@ -89,6 +89,27 @@ def test_validate_quick_file_matches_a_fresh_computation(tmp_path):
             assert f"- **{f.key}**" in doc.split("## What it does not reproduce")[1]
 
 
+def _rows(passed: list[bool], o1: str = "28.7 cm/s") -> list:
+    return [V.Row(f"O{k}", "obs", "src", "q", "crit", o1 if k == 1 else "r3", "r2", ok)
+            for k, ok in enumerate(passed, start=1)]
+
+
+def test_sensitivity_tables_give_each_values_verdicts_and_count():
+    """The V_s and alpha_x tables: one line per value, sorted, its verdicts and count passed."""
+    default = _rows([True] * 5 + [False] * 5)
+    by_alpha_x = {0.0: default, 0.022: _rows([False] + [True] * 6 + [False] * 3, "26.8 cm/s")}
+    by_v_s = {12.6: default, 4.0: _rows([True] * 6 + [False] * 4)}
+    doc = V.markdown(default, quick=False, command="c", sensitivity=by_v_s,
+                     alpha_x_sensitivity=by_alpha_x)
+    v_s = doc.split("## Across the bed's plausible stiffness")[1].split("## Across alpha_x")[0]
+    lines = [ln for ln in v_s.splitlines() if ln.startswith("| 4 |") or ln.startswith("| 12.6 |")]
+    assert [ln.split(" | ")[0] for ln in lines] == ["| 4", "| 12.6"]
+    assert lines[0].endswith("| 6 |") and lines[1].endswith("| 5 |")
+    ax = doc.split("## Across alpha_x")[1].split("## What it does not reproduce")[0]
+    assert "| 0 | 28.7 cm/s | yes | yes | yes | yes | yes | no | no | no | no | no | 5 |" in ax
+    assert "| 0.022 | 26.8 cm/s | no | yes | yes | yes | yes | yes | yes | no | no | no | 6 |" in ax
+
+
 def _scan_of(**per_scale: dict) -> dict:
     """A fake suction scan: every bed and scale has _fake's numbers, updated per scale."""
     from hopper_mj.experiments import gait_scans as L

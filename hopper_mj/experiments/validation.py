@@ -5,8 +5,9 @@ parameters, 2 s; the 2D model at the same parameters through the cross-check's m
 and returns one :class:`Row` per observation: the quantity, the criterion (fixed here,
 before any result), both models' numbers, pass or fail. :func:`write_scorecard` writes
 them as docs/validation.md and its JSON sidecar, with the same scorecard at the ends of the
-bed's plausible stiffness (``hopper_mj.physics.compliance``) unless quick. The reading
-of the results is hand-written in docs/validation_reading.md.
+bed's plausible stiffness (``hopper_mj.physics.compliance``) and across the fitted alpha_x's
+range (:data:`ALPHA_X_SENSITIVITY`) unless quick. The reading of the results is hand-written
+in docs/validation_reading.md.
 """
 
 from __future__ import annotations
@@ -53,6 +54,9 @@ HEIGHTFIELD_LENGTH_M = 0.5  # that holds 1 s at up to 40 cm/s along
 HEIGHTFIELD_WIDTH_M = 0.4  # and the sideways drift on the roughest grains
 VACUUM_PA = 0.01 * 101325.0  # "1/100-th of an atmosphere" (Sec. 2.1)
 COMMAND = "hopper-mj validate"
+# alpha_x is fitted (the only fitted number): the scorecard is also run across the fit's
+# range, from the Winkler bed's bound 0 (the default) to the fit on MuJoCo's soft contact.
+ALPHA_X_SENSITIVITY = (0.011, 0.022)
 
 
 @dataclass(frozen=True)
@@ -364,8 +368,22 @@ def _cell(s: str) -> str:
     return s.replace("|", "/")
 
 
+def _verdict_table(rows: Sequence[Row], by_value: dict[float, list[Row]],
+                   heads: tuple[str, str], second: Callable[[float], str]) -> list[str]:
+    """One line per value of a varied parameter: the value, one more cell, every
+    observation's verdict and the count passed."""
+    lines = [f"| {heads[0]} | {heads[1]} | " + " | ".join(r.key for r in rows) + " | passed |",
+             "|---" * (len(rows) + 3) + "|"]
+    for v, rs in sorted(by_value.items()):
+        lines.append(f"| {v:g} | {_cell(second(v))} | "
+                     + " | ".join("yes" if r.passed else "no" for r in rs)
+                     + f" | {sum(r.passed for r in rs)} |")
+    return lines
+
+
 def markdown(rows: Sequence[Row], *, quick: bool, command: str,
              sensitivity: dict[float, list[Row]] | None = None,
+             alpha_x_sensitivity: dict[float, list[Row]] | None = None,
              fits: Sequence[tuple[str, str]] | None = None,
              scans: dict[str, dict[str, dict[str, Any]]] | None = None) -> str:
     """docs/validation.md: the rows, the pass count, what is missed (computed text only)."""
@@ -396,15 +414,22 @@ def markdown(rows: Sequence[Row], *, quick: bool, command: str,
     if sensitivity:
         lines += ["", "## Across the bed's plausible stiffness", "",
                   "The same scorecard with the bed's shear-wave speed V_s at the ends of its "
-                  "plausible range (hopper_mj.physics.compliance):", "",
-                  "| V_s (m/s) | Lysmer's solref timeconst (s) | "
-                  + " | ".join(r.key for r in rows)
-                  + " | passed |", "|---" * (len(rows) + 3) + "|"]
-        for v, rs in sorted(sensitivity.items()):
-            tc = dataclasses.replace(p, bed_shear_wave_speed_m_s=v).bed_contact.timeconst_s
-            lines.append(f"| {v:g} | {tc:.3g} | "
-                         + " | ".join("yes" if r.passed else "no" for r in rs)
-                         + f" | {sum(r.passed for r in rs)} |")
+                  "plausible range (hopper_mj.physics.compliance):", ""]
+
+        def timeconst(v_s: float) -> str:
+            bed = dataclasses.replace(p, bed_shear_wave_speed_m_s=v_s).bed_contact
+            return f"{bed.timeconst_s:.3g}"
+
+        lines += _verdict_table(rows, sensitivity, ("V_s (m/s)", "Lysmer's solref timeconst (s)"),
+                                timeconst)
+    if alpha_x_sensitivity:
+        lines += ["", "## Across alpha_x", "",
+                  f"The same scorecard at the default alpha_x = {p.alpha_x:g} and at the "
+                  "values of validation.ALPHA_X_SENSITIVITY (up to the fit on MuJoCo's soft "
+                  "contact), everything else the default; O1's speed beside:", ""]
+        lines += _verdict_table(rows, alpha_x_sensitivity, ("alpha_x", "O1 speed"),
+                                lambda a: next(r.result_3d for r in alpha_x_sensitivity[a]
+                                               if r.key == "O1"))
     if fits:
         lines += ["", "## alpha_x, fitted once", "", "| fit | alpha_x |", "|---|---|"]
         lines += [f"| {what} | {value} |" for what, value in fits]
@@ -427,15 +452,16 @@ def write_scorecard(out_dir: str | Path = "docs", *, quick: bool = False, force:
                     command: str = COMMAND, progress: bool = True) -> Path:
     """Run :func:`scorecard` and write OUT/validation.md and OUT/validation.md.json.
 
-    Unless ``quick``, also at the ends of compliance.SHEAR_WAVE_SPEED_RANGE_M_S, with the
-    alpha_x fits and the gait scans (:mod:`hopper_mj.experiments.gait_scans`).
+    Unless ``quick``, also at the ends of compliance.SHEAR_WAVE_SPEED_RANGE_M_S and at
+    :data:`ALPHA_X_SENSITIVITY`, with the alpha_x fits and the gait scans
+    (:mod:`hopper_mj.experiments.gait_scans`).
     """
     out = Path(out_dir)
     path = out / "validation.md"
     check_outputs([path], overwrite=force)
     t0 = time.perf_counter()
     rows = scorecard(quick=quick, progress=progress)
-    sens, fits, scans = None, None, None
+    sens, sens_alpha_x, fits, scans = None, None, None, None
     if not quick:
         fits = alpha_x_fits()
         scans = {"bed": gait_scans.bed_stiffness_scan(progress=progress),
@@ -445,9 +471,13 @@ def write_scorecard(out_dir: str | Path = "docs", *, quick: bool = False, force:
                              overrides={"bed_shear_wave_speed_m_s": v})
                 for v in compliance.SHEAR_WAVE_SPEED_RANGE_M_S}
         sens[HopperParams().bed_shear_wave_speed_m_s] = rows
+        sens_alpha_x = {a: scorecard(quick=quick, progress=progress, overrides={"alpha_x": a})
+                        for a in ALPHA_X_SENSITIVITY}
+        sens_alpha_x[HopperParams().alpha_x] = rows
     out.mkdir(parents=True, exist_ok=True)
     atomic_write_bytes(path, markdown(rows, quick=quick, command=command, sensitivity=sens,
-                                      fits=fits, scans=scans).encode())
+                                      alpha_x_sensitivity=sens_alpha_x, fits=fits,
+                                      scans=scans).encode())
     write_sidecar(path, {"command": command, "quick": quick,
                          "wall_s": time.perf_counter() - t0, **provenance(),
                          "rows": [dataclasses.asdict(r) for r in rows],
@@ -467,5 +497,7 @@ def write_scorecard(out_dir: str | Path = "docs", *, quick: bool = False, force:
                                           "3d": r["3d"], "2d": r["2d"]}
                                       for sc in scans.values() for n, r in sc.items()}},
                          "sensitivity": {str(v): [dataclasses.asdict(r) for r in rs]
-                                         for v, rs in (sens or {}).items()}})
+                                         for v, rs in (sens or {}).items()},
+                         "alpha_x_sensitivity": {str(a): [dataclasses.asdict(r) for r in rs]
+                                                 for a, rs in (sens_alpha_x or {}).items()}})
     return path
