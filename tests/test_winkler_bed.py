@@ -122,3 +122,50 @@ def test_recorded_contact_and_force_are_the_laws():
     f = law.bed_net_force_n(h.position_m[None], h.quat[None], h.velocity_m_s[None],
                             h.angular_velocity_rad_s[None])
     assert h.normal_force_n == f[0, 2]
+
+
+@pytest.mark.parametrize("gap_m, bears", [(-0.5e-9, True), (2e-9, False), (1e-6, False)])
+def test_the_c_law_skips_the_points_only_when_none_reaches_the_bed(gap_m, bears):
+    """The C law skips the 64 points by their extent when none can reach the bed; a point
+    0.5 nm deep still bears, exactly as in the Python reference, and 2 nm up nothing does."""
+    m = hm.build_model(HopperParams(alpha_z=0.0, alpha_x=0.0))  # the bed's force alone
+    d = mujoco.MjData(m)
+    law = aero.law_of(m)
+    pts = law.winkler.points[:, :3]
+    rng = np.random.default_rng(5)
+    for _ in range(10):
+        mujoco.mj_resetDataKeyframe(m, d, 0)
+        q = np.array([1.0, *rng.normal(scale=0.01, size=3)])
+        d.qpos[3:7] = q / np.linalg.norm(q)
+        d.qvel[:6] = 0.0
+        mujoco.mj_kinematics(m, d)
+        body = law.body_id
+        lowest = (d.xmat[body].reshape(3, 3) @ pts.T)[2].min()
+        d.qpos[2] += law.bed.height_m + gap_m - (d.xpos[body, 2] + lowest)
+        mujoco.mj_forward(m, d)
+        want = np.concatenate(aero.reference_wrench(m, d))
+        status, force, torque = native.wrench(m, d)
+        assert status == 1
+        assert (force[2] > 0) == bears and (want[2] > 0) == bears
+        # to the rounding of a depth of nanometres: k times 1e-17 m (want is ~1e-7 N)
+        tol = law.winkler.stiffness_n_m * 1e-17
+        assert np.abs(np.concatenate([force, torque]) - want).max() <= tol
+
+
+def test_a_numeric_whose_point_extent_misses_its_points_is_refused(tmp_path, monkeypatch):
+    """The C law trusts the extent (values 18-21) to skip points: a model whose extent does
+    not bound its points is refused by the Python law and by the engine plugin."""
+    m = hm.build_model(HopperParams())
+    adr = m.numeric_adr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_NUMERIC, aero.NUMERIC_NAME)]
+    m.numeric_data[adr + 18] *= 0.5  # half the points' largest |x|
+    with pytest.raises(ValueError, match="extent"):
+        aero.AeroLaw.from_model(m)
+    monkeypatch.chdir(tmp_path)  # MuJoCo writes the plugin's warning to ./MUJOCO_LOG.TXT
+    native.load_plugin()
+    spec = mujoco.MjSpec.from_string(hm.to_xml(HopperParams()))
+    numeric = spec.numerics[0]
+    data = list(numeric.data)
+    data[18] *= 0.5
+    numeric.data = data
+    with pytest.raises(ValueError, match="plugin->init failed"):
+        mujoco.MjData(spec.compile())

@@ -26,9 +26,9 @@ Winkler bed whose whole-base heave is Lysmer's spring k and dashpot c,
 
 Parameters live in the model itself, in the custom numeric field ``hopper_aero`` written
 by the builder, so any number of models in one process each get their own law, and a
-native (C) implementation can read the same numbers. Layout (version 3), a flat array:
+native (C) implementation can read the same numbers. Layout (version 4), a flat array:
 
-    [0]  version (= 2)
+    [0]  version (= 4)
     [1]  body id of the platform (the body the forces act on)
     [2]  geom id of the bed (-1: no bed, no force)
     [3]  n_patch (number of patches)
@@ -46,8 +46,11 @@ native (C) implementation can read the same numbers. Layout (version 3), a flat 
     [15] c, its heave dashpot on the whole base (N s/m)
     [16] mu, Coulomb's friction coefficient
     [17] c_t, its horizontal dashpot on the whole base (N s/m)
-    [18 + 4k .. 21 + 4k] patch k: x, y, z in the platform body frame (m), weight w_k
-    then [18 + 4 n_patch + 4j ..] point j: x, y, z in the platform body frame (m), weight w_j
+    [18] [19] the points' largest |x| and |y|, [20] [21] their lowest and highest z (m,
+         platform frame; 0 without points): the bound by which the C law skips the
+         points when none can reach the bed (:func:`point_extent`)
+    [22 + 4k .. 25 + 4k] patch k: x, y, z in the platform body frame (m), weight w_k
+    then [22 + 4 n_patch + 4j ..] point j: x, y, z in the platform body frame (m), weight w_j
 
 :mod:`hopper_mj.physics.callback` installs this law (or its C twin) as ``mjcb_passive``.
 """
@@ -65,8 +68,8 @@ from hopper_core.suction import suction_cutoff
 from hopper_mj.physics.surface import BedSurface, bed_normal, height_above_bed_m
 
 NUMERIC_NAME = "hopper_aero"
-LAYOUT_VERSION = 3
-HEADER_SIZE = 18
+LAYOUT_VERSION = 4
+HEADER_SIZE = 22
 PATCH_STRIDE = 4
 CUTOFF_CODES = {"exp": 0, "cubic": 1}
 BED_LAW_CODES = {"none": 0, "winkler": 1}
@@ -114,8 +117,20 @@ def pack(*, body_id: int, bed_geom_id: int, mass_kg: float, omega_rad_s: float, 
            [BED_LAW_CODES["winkler"], len(points), winkler.stiffness_n_m,
             winkler.damping_n_s_m, winkler.mu, winkler.shear_damping_n_s_m])
     header = [LAYOUT_VERSION, body_id, bed_geom_id, len(patches), mass_kg, omega_rad_s,
-              alpha_z, alpha_x, amplitude_m, CUTOFF_CODES[cutoff], h, shape_geom_id, *bed]
+              alpha_z, alpha_x, amplitude_m, CUTOFF_CODES[cutoff], h, shape_geom_id, *bed,
+              *point_extent(points)]
     return np.concatenate([np.asarray(header, dtype=float), patches.ravel(), points.ravel()])
+
+
+def point_extent(points: np.ndarray) -> np.ndarray:
+    """(largest |x|, largest |y|, lowest z, highest z) of points (m, >= 3) in the platform
+    frame; zeros for none. In any attitude R, every point's height R p_j above the frame
+    origin is at least min(R_zz z_lo, R_zz z_hi) - |R_zx| x_max - |R_zy| y_max."""
+    pts = np.asarray(points, dtype=float)
+    if len(pts) == 0:
+        return np.zeros(4)
+    return np.array([np.abs(pts[:, 0]).max(), np.abs(pts[:, 1]).max(), pts[:, 2].min(),
+                     pts[:, 2].max()])
 
 
 def numeric_size(n_patch: int, n_point: int) -> int:
@@ -163,6 +178,11 @@ class AeroLaw:
                              "bed points")
         rows = data[HEADER_SIZE:].reshape(n + n_point, PATCH_STRIDE)
         patches = rows[:n]
+        extent = point_extent(rows[n:])
+        if not np.array_equal(data[18:22], extent):  # the C law skips points by these
+            raise ValueError(f"numeric {NUMERIC_NAME!r} gives the bed points' extent "
+                             f"{data[18:22].tolist()}, but its points span {extent.tolist()} "
+                             "(rebuild the model)")
         winkler = None
         if int(data[12]) == BED_LAW_CODES["winkler"]:
             winkler = WinklerBed(stiffness_n_m=data[14], damping_n_s_m=data[15], mu=data[16],
@@ -251,10 +271,16 @@ class AeroLaw:
         out = np.zeros((len(pos), 3))
         if self.winkler is None:
             return out
-        xmat = quat_to_mat(quat)
-        lowest = pos[:, 2] + (xmat[:, 2, :] @ self.winkler.points[:, :3].T).min(axis=1)
-        rows = np.flatnonzero(lowest < self.bed.height_m)  # the others touch nothing
-        _, f = self.bed_forces(pos[rows], xmat[rows], np.asarray(lin_vel)[rows],
+        quat = np.asarray(quat, dtype=float)
+        x_max, y_max, z_lo, z_hi = point_extent(self.winkler.points)
+        zx, zy, zz = quat_z_row(quat).T  # first the extent's bound (point_extent), 1 nm wide
+        low = np.minimum(zz * z_lo, zz * z_hi) - np.abs(zx) * x_max - np.abs(zy) * y_max
+        near = np.flatnonzero(pos[:, 2] + low < self.bed.height_m + 1e-9)
+        xmat = quat_to_mat(quat[near])
+        lowest = pos[near, 2] + (xmat[:, 2, :] @ self.winkler.points[:, :3].T).min(axis=1)
+        touch = lowest < self.bed.height_m  # the others touch nothing
+        rows = near[touch]
+        _, f = self.bed_forces(pos[rows], xmat[touch], np.asarray(lin_vel)[rows],
                                np.asarray(ang_vel)[rows])
         out[rows] = f.sum(axis=-2)
         return out
@@ -274,13 +300,20 @@ class AeroLaw:
         return f.sum(axis=1), torque
 
 
+def quat_z_row(quat: np.ndarray) -> np.ndarray:
+    """The third rows (n, 3) of the rotation matrices of unit quaternions (n, 4), (w, x, y,
+    z): the world z of the frame's axes."""
+    w, x, y, z = np.asarray(quat, dtype=float).T
+    return np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1)
+
+
 def quat_to_mat(quat: np.ndarray) -> np.ndarray:
     """Rotation matrices (n, 3, 3) of unit quaternions (n, 4), (w, x, y, z)."""
     w, x, y, z = np.asarray(quat, dtype=float).T
     return np.stack([
         np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
         np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
-        np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
+        quat_z_row(quat),
     ], -2)
 
 

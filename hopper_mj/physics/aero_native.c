@@ -359,6 +359,18 @@ static inline int plane_input(const mjModel* m, const mjData* d, const mjtNum* p
   return 1;
 }
 
+// Whether the points' extent p[18..21] bounds every point (add_bed_forces skips them by it).
+static int points_bounded(const mjtNum* p, int n_patch) {
+  const mjtNum* pts = p + HOPPER_HEADER_SIZE + HOPPER_PATCH_STRIDE * n_patch;
+  for (int j = 0; j < (int)p[13]; j++) {
+    const mjtNum* pk = pts + HOPPER_PATCH_STRIDE * j;
+    if (!(fabs(pk[0]) <= p[18] && fabs(pk[1]) <= p[19] && p[20] <= pk[2] && pk[2] <= p[21])) {
+      return 0;
+    }
+  }
+  return 1;
+}
+
 // The Winkler bed (law p[12] = 1) on its points, added to force and torque (about the
 // platform origin, world frame): AeroLaw.bed_forces of hopper_mj/physics/aero.py, point by
 // point. Point j at lever r = R p_j, depth e = plane_z - z_j, moving at v_j, is pushed up by
@@ -367,6 +379,11 @@ static inline int plane_input(const mjModel* m, const mjData* d, const mjtNum* p
 static void add_bed_forces(const mjtNum* p, int n_patch, const mjtNum xpos[3],
                            const mjtNum R[9], const mjtNum v[3], const mjtNum w[3],
                            mjtNum plane_z, mjtNum force[3], mjtNum torque[3]) {
+  // Skip the points when none can reach the bed (the usual case in flight): every lever's
+  // height is at least low, from the points' extent p[18..21] (aero.point_extent); 1 nm
+  // is far beyond the loop's rounding, so what is skipped would have added nothing.
+  mjtNum low = fmin(R[8] * p[20], R[8] * p[21]) - fabs(R[6]) * p[18] - fabs(R[7]) * p[19];
+  if (plane_z - (xpos[2] + low) < -1e-9) return;
   int n_point = (int)p[13];
   mjtNum k = p[14], c = p[15], mu = p[16], ct = p[17];
   const mjtNum* pts = p + HOPPER_HEADER_SIZE + HOPPER_PATCH_STRIDE * n_patch;

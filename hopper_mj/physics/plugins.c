@@ -117,6 +117,11 @@ static int suction_init(const mjModel* m, mjData* d, int instance) {
       return -1;
     }
   }
+  if (!points_bounded(p, n)) {
+    mju_warning("hopper.suction: the bed points' extent in 'hopper_aero' (values 18-21) does "
+                "not bound its points; write the model with hopper_mj");
+    return -1;
+  }
   int bed = (int)p[2];
   if (bed >= m->ngeom || (bed >= 0 && m->geom_type[bed] != mjGEOM_PLANE &&
                           m->geom_type[bed] != mjGEOM_HFIELD)) {
