@@ -15,8 +15,9 @@ MuJoCo's soft contact (Computation, "Solver parameters") moves the contact's nor
 acceleration as a1 = (1 - d) a0 - d (b_mj v + k_mj x), b_mj = 2 / (dmax tc),
 k_mj = d / (dmax^2 tc^2 zeta^2), d the impedance (solimp; 0.9 at these sub-mm depths). Its
 free response is the spring-dashpot's when d b_mj = c / M and d k_mj = k / M:
-tc = 2 (d / dmax) M / c and dampratio = zeta. (The share (1 - d) of an applied force that
-reaches the contact makes the quasi-static sinkage under load 1 - d of the spring's.)
+tc = 2 (d / dmax) M / c and dampratio = zeta. (Only part of a sustained load reaches the
+spring: 1 - d of it on one contact row, 0.028 on the base's four corner rows, as measured in
+docs/contact_distribution.md; the Winkler bed has no impedance.)
 
 Only V_s is uncertain. Near the free surface of a dry bed under gravity the pressure is
 rho g r ~ 130 Pa, and the motor's load adds ~Gamma M g / (L W) ~ 800 Pa. Hardin & Richart's

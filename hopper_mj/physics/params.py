@@ -65,7 +65,7 @@ WINKLER_TIMESTEP_M = 2.5e-4
 
 # alpha_x (Eq. ax), refitted once for the paper's 30 cm/s on poppy seeds at 5.5 V (Sec. 4.1)
 # on the Winkler bed: hopper_mj.experiments.calibration.tune_alpha_x() (2 s runs) finds even
-# alpha_x = 0 slower (27.9 cm/s, inside O1's 10 %), so the fit is its bound, 0: the 3D model
+# alpha_x = 0 slower (28.7 cm/s, inside O1's 10 %), so the fit is its bound, 0: the 3D model
 # needs no horizontal drag (on MuJoCo's soft contact it was 0.022; docs/validation.md).
 ALPHA_X_TUNED = 0.0
 
