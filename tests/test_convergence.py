@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from hopper_mj.experiments import convergence as conv
+from hopper_mj.physics import model as hm
 from hopper_mj.physics.params import HopperParams
 
 
@@ -23,16 +24,21 @@ def test_each_row_is_judged_against_the_smallest_timestep_of_its_bed_and_joint()
     assert conv.verdicts(rows) == [True, True, True, False, True, False, False, False, True]
 
 
-def test_the_cases_start_at_each_beds_default_timestep():
-    """The table checks the timestep that simulations use by default, down to smaller ones."""
+def test_the_cases_hold_each_beds_default_timestep_and_the_checks_coarser_ones():
+    """The table checks the timestep that simulations use by default, down to smaller ones,
+    and at the default and stiff beds coarser ones, each inside the Winkler bed's stability
+    check (building the model refuses a timestep beyond it)."""
     for joint in ("planar", "free"):
         by_bed: dict[float, list[float]] = {}
         for j, dt, v_s in conv.CASES:
             if j == joint:
                 by_bed.setdefault(v_s, []).append(dt)
         assert len(by_bed) == 3
-        for v_s, dts in by_bed.items():
-            assert dts[0] == HopperParams(bed_shear_wave_speed_m_s=v_s).resolved_timestep_s
         assert HopperParams().bed_shear_wave_speed_m_s in by_bed
-        for dts in by_bed.values():
-            assert dts == sorted(dts, reverse=True) and len(dts) >= 2
+        for v_s, dts in by_bed.items():
+            default = HopperParams(bed_shear_wave_speed_m_s=v_s).resolved_timestep_s
+            assert default in dts and dts == sorted(dts, reverse=True)
+            assert len([dt for dt in dts if dt < default]) >= 1
+            for dt in dts[: dts.index(default)]:
+                p = HopperParams(bed_shear_wave_speed_m_s=v_s, timestep_s=dt)
+                hm.check_suction_stability(p, hm.build_model(p))

@@ -4,10 +4,11 @@
 poppy seeds at 5.5 V on the default model's bed contact for every (joint, timestep, bed
 shear-wave speed V_s) of :data:`CASES` and
 several seeds (the free platform is chaotic: compare statistics, not single runs), and
-prints a Markdown table: speed (mean +- sd over seeds), median and max hop height, the most
-common touchdown interval, pitch RMS, max penetration of the base centre, max rotor phase
-error, wall time and whether the row agrees with the smallest timestep of its joint and bed
-(:func:`agrees`). docs/mujoco_model.md quotes its output.
+prints a Markdown table: the Winkler bed's dashpot rate times the timestep, speed (mean +-
+sd over seeds), median and max hop height, the most common touchdown interval, pitch RMS,
+max penetration of the base centre, max rotor phase error, wall time and whether the row
+agrees with the smallest timestep of its joint and bed (:func:`agrees`).
+docs/mujoco_model.md quotes its output.
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from hopper_mj.engine.batch import simulate_many
 from hopper_mj.engine.trajectory import attitude_rad
 from hopper_mj.io import atomic_write_bytes
 from hopper_mj.physics import compliance
+from hopper_mj.physics import model as hm
 from hopper_mj.physics.params import HopperParams
 
 
@@ -35,11 +37,13 @@ _DEFAULT = compliance.SHEAR_WAVE_SPEED_M_S
 CASES: tuple[tuple[str, float, float], ...] = tuple(
     (joint, dt, v_s) for joint in ("planar", "free") for v_s, dts in (
         (_SOFT, (_default_timestep(_SOFT), 2e-5, 1e-5)),
-        (_DEFAULT, (_default_timestep(_DEFAULT), 1e-5, 5e-6)),
-        (_STIFF, (_default_timestep(_STIFF), 2.5e-6))) for dt in dts)
+        (_DEFAULT, (3.4e-5, 2.9e-5, 2.4e-5, _default_timestep(_DEFAULT), 1e-5, 5e-6)),
+        (_STIFF, (1e-5, 8e-6, _default_timestep(_STIFF), 2.5e-6))) for dt in dts)
 """(joint, timestep_s, bed_shear_wave_speed_m_s): the default bed and the soft and stiff ends
 of its plausible stiffness (compliance.py), each at its default timestep (the largest the
-resolution rules allow) and smaller ones, the last the reference."""
+resolution rules allow) and smaller ones, the last the reference. At the default and stiff
+beds also coarser steps, up to the Winkler bed's stability check (dashpot rate x dt < 2,
+model.WINKLER_DAMPING_LIMIT): whether the stability rule or convergence sets the default."""
 SPEED_RTOL = 0.01  # speed within 1 % of the reference's, or within the seeds' scatter
 HOP_RTOL = 0.03  # median hop height within 3 % of the reference's
 
@@ -75,6 +79,7 @@ def run_case(joint: str, timestep_s: float, v_s_m_s: float, *, duration_s: float
                                 timestep_s=timestep_s, bed_shear_wave_speed_m_s=v_s_m_s,
                                 duration_s=duration_s, seed=s) for s in range(seeds)])
     wall = time.perf_counter() - t0
+    _, bed_rate = hm.decay_rates_1_s(hm.build_model(trajs[0].params))
     mets = [t.metrics() for t in trajs]
     speeds = [m["speed_a_omega"] for m in mets]
     late = [t.tau > 2 * np.pi * 10 for t in trajs]
@@ -83,6 +88,7 @@ def run_case(joint: str, timestep_s: float, v_s_m_s: float, *, duration_s: float
     return {
         "joint": joint, "dt_s": timestep_s, "v_s_m_s": v_s_m_s,
         "contact": HopperParams(bed_shear_wave_speed_m_s=v_s_m_s).resolved_contact,
+        "bed_rate_x_dt": bed_rate * timestep_s,
         "speed_a_omega": statistics.mean(speeds),
         "speed_sd": statistics.stdev(speeds) if len(speeds) > 1 else 0.0,
         "speed_cm_s": statistics.mean(m["speed_cm_s"] for m in mets),
@@ -105,14 +111,14 @@ def markdown(rows: list[dict[str, Any]], *, duration_s: float, seeds: int,
             "with its joint's and bed's smallest timestep when the speed is within "
             f"{SPEED_RTOL:.0%} of it or within twice the seeds' combined sd, the median hop "
             f"within {HOP_RTOL:.0%}, and the touchdown interval the same.\n\n"
-            "| joint | dt (s) | V_s (m/s) | contact | speed (A omega) | speed (cm/s) "
-            "| median hop (A) | max hop (A) | touchdown interval | pitch RMS (rad) "
-            "| max penetration (um) | max phase error (rad) | wall (s) "
+            "| joint | dt (s) | V_s (m/s) | contact | bed rate x dt | speed (A omega) "
+            "| speed (cm/s) | median hop (A) | max hop (A) | touchdown interval "
+            "| pitch RMS (rad) | max penetration (um) | max phase error (rad) | wall (s) "
             "| agrees with the smallest dt |\n"
-            + "|---" * 14 + "|\n")
+            + "|---" * 15 + "|\n")
     lines = [
         f"| {r['joint']} | {r['dt_s']:g} | {r['v_s_m_s']:g} | {r['contact']} | "
-        f"{r['speed_a_omega']:.3f} +- "
+        f"{r['bed_rate_x_dt']:.2f} | {r['speed_a_omega']:.3f} +- "
         f"{r['speed_sd']:.3f} | {r['speed_cm_s']:.1f} | {r['median_hop_a']:.2f} | "
         f"{r['max_hop_a']:.1f} | {r['touchdown_interval']} | {r['pitch_rms_rad']:.3f} | "
         f"{r['max_penetration_um']:.1f} | {r['max_phase_error_rad']:.1e} | {r['wall_s']:.1f} | "
