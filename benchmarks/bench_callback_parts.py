@@ -36,6 +36,7 @@ from bench_step import like_for_like, recorded_states, suction_forces
 
 from hopper_core.cbuild import build_shared
 from hopper_mj.engine.runner import STATE_SPEC
+from hopper_mj.physics import model as hm
 from hopper_mj.physics import native
 from hopper_mj.physics.model import build_model
 from hopper_mj.physics.params import HopperParams
@@ -107,7 +108,7 @@ def main() -> None:
                                   args.like_repeats)
     step = {k: float(np.median(v)) / len(states) for k, v in per_repeat.items()}
     budget = (TARGET - 1.0) * step["applied"] / CALLS_PER_STEP
-    print(f"model: poppy 5.5 V, free joint, RK4, dt={p.resolved_timestep_s:g} s, "
+    print(f"model: poppy 5.5 V, free joint, RK4, dt={hm.resolved_timestep_s(p):g} s, "
           f"{p.aero_patches ** 2} patches, plane path in "
           f"{'AVX2 lanes' if native.simd_path() else 'plain C lanes'}")
     print(f"\nlike for like ({len(states)} states, {args.like_repeats} repeats, medians): step "

@@ -29,6 +29,7 @@ from hopper_mj.engine.trajectory import TRANSIENT_TAU
 from hopper_mj.experiments.studies import attitude_deg
 from hopper_mj.io import atomic_write_bytes
 from hopper_mj.physics import compliance
+from hopper_mj.physics import model as hm
 from hopper_mj.physics.params import HopperParams
 
 TUMBLE_DEG = 30.0
@@ -72,7 +73,7 @@ def rows(overrides: dict, duration_s: float, seeds: int) -> list[dict]:
             speed.append(m["speed_cm_s"])
             hop.append(m["median_hop_height_a"])
         out.append({"v_s_m_s": v_s, "timeconst_s": p.bed_contact.timeconst_s,
-                    "timestep_s": p.resolved_timestep_s, "pitch_rms_deg": pitch_rms,
+                    "timestep_s": hm.resolved_timestep_s(p), "pitch_rms_deg": pitch_rms,
                     "pitch_max_deg": pitch_max, "roll_max_deg": roll_max,
                     "tumbled": sum(max(p, r) > TUMBLE_DEG for p, r in zip(pitch_max, roll_max,
                                                                          strict=True)),

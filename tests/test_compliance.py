@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from hopper_mj.physics import compliance
+from hopper_mj.physics import model as hm
 from hopper_mj.physics.params import MIN_STEPS_PER_TIMECONST, HopperParams
 
 M, L = 1.4e-3, 0.04
@@ -35,7 +36,7 @@ def test_params_use_the_bed_compliance():
     c = p.bed_contact
     assert p.resolved_solref_timeconst_s == c.timeconst_s
     assert p.resolved_solref_dampratio == c.dampratio
-    assert p.resolved_timestep_s <= c.timeconst_s / MIN_STEPS_PER_TIMECONST
+    assert hm.resolved_timestep_s(p) <= c.timeconst_s / MIN_STEPS_PER_TIMECONST
     g = HopperParams(substrate="glass")
     assert g.resolved_solref_timeconst_s == compliance.SOLID_TIMECONST_S
 

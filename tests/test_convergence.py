@@ -36,9 +36,10 @@ def test_the_cases_hold_each_beds_default_timestep_and_the_checks_coarser_ones()
         assert len(by_bed) == 3
         assert HopperParams().bed_shear_wave_speed_m_s in by_bed
         for v_s, dts in by_bed.items():
-            default = HopperParams(bed_shear_wave_speed_m_s=v_s).resolved_timestep_s
+            default = hm.resolved_timestep_s(HopperParams(joint=joint,
+                                   bed_shear_wave_speed_m_s=v_s))
             assert default in dts and dts == sorted(dts, reverse=True)
             assert len([dt for dt in dts if dt < default]) >= 1
             for dt in dts[: dts.index(default)]:
-                p = HopperParams(bed_shear_wave_speed_m_s=v_s, timestep_s=dt)
+                p = HopperParams(joint=joint, bed_shear_wave_speed_m_s=v_s, timestep_s=dt)
                 hm.check_suction_stability(p, hm.build_model(p))

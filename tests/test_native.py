@@ -40,26 +40,31 @@ def test_native_trajectory_equals_python_reference(kw):
     p = HopperParams(**kw)
     a = run(p, duration_s=0.06, seed=0, native=True)
     b = run(p, duration_s=0.06, seed=0, native=False)
-    assert abs(a.stats["n_steps"] - 0.06 / p.resolved_timestep_s) <= a.stats["steps_per_sample"]
+    assert abs(a.stats["n_steps"] - 0.06 / hm.resolved_timestep_s(p)) <= a.stats["steps_per_sample"]
     assert 0 < _relative_difference(a, b) < 1e-12  # not the same code path, same law
 
 
 def test_free_joint_native_differs_from_python_only_by_rounding_noise():
-    """The rocking free platform amplifies rounding ~10x per 500 steps: native and Python
-    agree to 1e-12 over the first 1000 steps, and over 3000 steps differ no more than two
-    Python runs whose start differs by one ulp in one coordinate."""
+    """The rocking free platform amplifies rounding ~10x per 700 steps: native and Python
+    agree to 1e-12 over the first 1000 steps, and over 3200 steps differ no more than two
+    Python runs whose start differs by one ulp in the start height or the rotor's speed (the
+    rotor's phase is the touchiest: its ulp grows ~10x more than the height's)."""
     p = HopperParams()
-    native_run = run(p, duration_s=0.06, seed=0, native=True)
-    python_run = run(p, duration_s=0.06, seed=0, native=False)
+    duration_s = 3200 * hm.resolved_timestep_s(p)  # 3200 steps
+    native_run = run(p, duration_s=duration_s, seed=0, native=True)
+    python_run = run(p, duration_s=duration_s, seed=0, native=False)
     first = slice(0, 1000 // python_run.stats["steps_per_sample"] + 1)
     head = [t.replace(**{k: getattr(t, k)[first] for k in
                          ("pos_m", "quat", "vel_m_s", "ang_vel_rad_s", "rotor_phase_rad",
                           "gap_m")}) for t in (native_run, python_run)]
     assert _relative_difference(*head) < 1e-12
-    m = hm.build_model(p)
-    m.key_qpos[0, 2] = np.nextafter(m.key_qpos[0, 2], 1.0)  # one ulp higher start
-    nudged = run(p, duration_s=0.06, seed=0, native=False, model=m)
-    sensitivity = _relative_difference(nudged, python_run)
+    sensitivity = 0.0
+    rotor = hm.build_model(p).jnt_dofadr[-1]  # the rotor's hinge, the last joint
+    for key, dof in (("key_qpos", 2), ("key_qvel", rotor)):
+        m = hm.build_model(p)  # one ulp more start height, or rotor speed (the touchiest)
+        getattr(m, key)[0, dof] = np.nextafter(getattr(m, key)[0, dof], np.inf)
+        nudged = run(p, duration_s=duration_s, seed=0, native=False, model=m)
+        sensitivity = max(sensitivity, _relative_difference(nudged, python_run))
     assert sensitivity > 0
     assert _relative_difference(native_run, python_run) < 10 * sensitivity
 

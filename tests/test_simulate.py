@@ -151,7 +151,7 @@ def test_trajectory_fields_metrics_and_round_trip(tmp_path):
     n = len(t)
     assert t.qpos.shape == (n, 3) and t.led_pos_m.shape == (n, 3)
     # the nearest whole number of timesteps per sample
-    dt = t.params.resolved_timestep_s
+    dt = hm.resolved_timestep_s(t.params)
     assert t.sample_hz == pytest.approx(1.0 / (round(1.0 / (5000 * dt)) * dt), rel=1e-12)
     # samples per motor period >= 17 at 285 Hz for 5 kHz; default is 10 kHz
     met = t.metrics(transient_tau=5.0)
@@ -219,12 +219,12 @@ def _platform_on_bed(force_x_n: float, *, down_n: float, motor: bool, duration_s
     # settle
     d.xfrc_applied[b, 2] = -down_n
     with callback.installed(m):  # 20 ms: 13 of the Winkler bed's heave time c / k
-        mujoco.mj_step(m, d, nstep=max(200, round(0.02 / p.resolved_timestep_s)))
+        mujoco.mj_step(m, d, nstep=max(200, round(0.02 / hm.resolved_timestep_s(p))))
     d.qvel[:2] = 0.0
     d.xfrc_applied[b, 0] = force_x_n
     f6 = np.empty(6)
     ratios, slide, vel, x0, t0 = [], [], [], d.qpos[0], d.time
-    steps = round(duration_s / p.resolved_timestep_s)
+    steps = round(duration_s / hm.resolved_timestep_s(p))
     with callback.installed(m):  # the Winkler bed's force (aero=False: no suction)
         for _ in range(steps):
             mujoco.mj_step(m, d)
@@ -253,7 +253,7 @@ def test_coulomb_friction_static_below_and_sliding_above():
     # the soft contact chatters at the nm scale while sliding (contact on/off from step to
     # step), but the impulse balance over time is Coulomb's: mean acceleration (F - mu W)/M
     q = len(vx) // 4
-    accel = (vx[-1] - vx[q]) / (p.resolved_timestep_s * (len(vx) - 1 - q))
+    accel = (vx[-1] - vx[q]) / (hm.resolved_timestep_s(p) * (len(vx) - 1 - q))
     mu_eff = (f - p.mass_kg * accel) / w
     assert mu_eff == pytest.approx(p.mu, rel=0.01)  # measured 0.696 (docs/mujoco_model.md)
     assert accel > 0.9 * expected_a
@@ -304,7 +304,7 @@ def test_flight_apexes_of_the_detector_match_the_recorded_gaps():
     """The detector's apex of each flight is the highest base gap between its takeoff and
     touchdown (per step; the 10 kHz samples see a little less)."""
     p = HopperParams(joint="planar")
-    plan_ = plan(p, duration_s=0.05, sample_hz=1 / p.resolved_timestep_s)  # every step
+    plan_ = plan(p, duration_s=0.05, sample_hz=1 / hm.resolved_timestep_s(p))  # every step
     advance([plan_])
     t = finish(plan_)
     for up, apex in zip(plan_.takeoffs, plan_.touchdown_apex_m[1:], strict=False):

@@ -22,7 +22,7 @@ def test_free_space_momentum_is_conserved_for_two_seconds(joint):
     p = HopperParams(joint=joint, gravity_m_s2=0.0, aero=False)
     m = hm.build_model(p, scene=False)
     d, phase0 = initial_data(m, p, None)
-    n_period = round(1 / (p.resolved_frequency_hz * p.resolved_timestep_s))
+    n_period = round(1 / (p.resolved_frequency_hz * hm.resolved_timestep_s(p)))
     com, ang = [], []
     for _ in range(570):  # 2 s
         mujoco.mj_step(m, d, nstep=n_period)

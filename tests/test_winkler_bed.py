@@ -169,3 +169,28 @@ def test_a_numeric_whose_point_extent_misses_its_points_is_refused(tmp_path, mon
     numeric.data = data
     with pytest.raises(ValueError, match="plugin->init failed"):
         mujoco.MjData(spec.compile())
+
+
+def test_the_default_timestep_holds_the_bed_dashpots_rate_x_dt_on_every_geometry():
+    """The default rule sets rate x dt from the built model's own rate (the offset motor's
+    is 25 % above the centred one's), just below params.WINKLER_RATE_DT, and the model
+    accepts it; an explicit step past the limit is refused."""
+    from hopper_mj.physics.params import WINKLER_RATE_DT
+    for kw in ({}, {"motor_offset_m": (0.01, 0.0)}, {"bed_shear_wave_speed_m_s": 40.0},
+               {"voltage_v": 3.0}):
+        p = HopperParams(**kw)
+        rate_dt = hm.decay_rates_1_s(hm.build_model(p))[1] * hm.resolved_timestep_s(p)
+        assert 0.9 * WINKLER_RATE_DT < rate_dt <= WINKLER_RATE_DT, kw
+    p = HopperParams(motor_offset_m=(0.01, 0.0), timestep_s=2.9e-5)  # the centred default
+    with pytest.raises(ValueError, match="timestep_s=2.9e-05 is too coarse"):
+        hm.build_model(p)
+
+
+def test_at_rest_the_default_timestep_stays_at_rest_and_a_refused_one_rocks(load_benchmark):
+    """benchmarks/rest_rocking.py: at the default timestep the platform resting on the bed
+    keeps no angular speed at any RK4 stage; at 4e-5 s (rate x dt 2.3, refused) RK4 rocks."""
+    probe = load_benchmark("rest_rocking").probe
+    calm = probe(hm.resolved_timestep_s(HopperParams()))
+    assert calm["stage_rad_s"] < 1e-6 and abs(calm["fz_over_weight"] - 1.0) < 1e-3
+    rocking = probe(4e-5)
+    assert rocking["rate_dt"] > 2.0 and rocking["stage_rad_s"] > 1e-2

@@ -204,10 +204,10 @@ def check_run_options(params: HopperParams, *, duration_s: float = DEFAULT_DURAT
                  "sample_hz": sample_hz}, type_hints(check_run_options))
     # at least one step, and at least one sample a second (a rarer one overflows the step
     # count between samples)
-    duration_s = check_real("duration_s", duration_s, lo=params.resolved_timestep_s, hi=3600,
+    duration_s = check_real("duration_s", duration_s, lo=hm.resolved_timestep_s(params), hi=3600,
                             bounded_by="timestep_s")
     rate = DEFAULT_SAMPLE_HZ if sample_hz is None else check_real(
-        "sample_hz", sample_hz, lo=1.0, hi=(1 + 1e-9) / params.resolved_timestep_s,
+        "sample_hz", sample_hz, lo=1.0, hi=(1 + 1e-9) / hm.resolved_timestep_s(params),
         bounded_by="timestep_s")
     if seed is not None:
         check_int("seed", seed, lo=0)
@@ -348,10 +348,10 @@ def _check_on_bed(p: RunPlan, pos_m: np.ndarray, times_s: np.ndarray) -> None:
 
 
 def _remedy(params: HopperParams) -> str:
-    return (f"timestep_s={params.resolved_timestep_s:g}, solref_timeconst_s="
+    return (f"timestep_s={hm.resolved_timestep_s(params):g}, solref_timeconst_s="
             f"{params.resolved_solref_timeconst_s:g}, alpha_x={params.alpha_x:g}, alpha_z="
             f"{params.resolved_alpha_z:g}; try a smaller timestep_s (e.g. "
-            f"{params.resolved_timestep_s / 2:g}), a larger solref_timeconst_s or smaller "
+            f"{hm.resolved_timestep_s(params) / 2:g}), a larger solref_timeconst_s or smaller "
             "alpha_x/alpha_z")
 
 

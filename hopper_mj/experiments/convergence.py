@@ -28,22 +28,23 @@ from hopper_mj.physics import model as hm
 from hopper_mj.physics.params import HopperParams
 
 
-def _default_timestep(shear_wave_speed_m_s: float) -> float:
-    return HopperParams(bed_shear_wave_speed_m_s=shear_wave_speed_m_s).resolved_timestep_s
+def _default_timestep(joint: str, shear_wave_speed_m_s: float) -> float:
+    return hm.resolved_timestep_s(HopperParams(joint=joint,
+                        bed_shear_wave_speed_m_s=shear_wave_speed_m_s))
 
 
 _SOFT, _STIFF = compliance.SHEAR_WAVE_SPEED_RANGE_M_S
 _DEFAULT = compliance.SHEAR_WAVE_SPEED_M_S
+_STEPS_S = {_SOFT: (2e-5, 1e-5), _DEFAULT: (3.4e-5, 2.4e-5, 1.9e-5, 1e-5, 5e-6),
+            _STIFF: (1e-5, 6.2e-6, 2.5e-6)}
 CASES: tuple[tuple[str, float, float], ...] = tuple(
-    (joint, dt, v_s) for joint in ("planar", "free") for v_s, dts in (
-        (_SOFT, (_default_timestep(_SOFT), 2e-5, 1e-5)),
-        (_DEFAULT, (3.4e-5, 2.9e-5, 2.4e-5, _default_timestep(_DEFAULT), 1e-5, 5e-6)),
-        (_STIFF, (1e-5, 8e-6, _default_timestep(_STIFF), 2.5e-6))) for dt in dts)
+    (joint, dt, v_s) for joint in ("planar", "free") for v_s, dts in _STEPS_S.items()
+    for dt in sorted({_default_timestep(joint, v_s), *dts}, reverse=True))
 """(joint, timestep_s, bed_shear_wave_speed_m_s): the default bed and the soft and stiff ends
-of its plausible stiffness (compliance.py), each at its default timestep (the largest the
-resolution rules allow) and smaller ones, the last the reference. At the default and stiff
-beds also coarser steps, up to the Winkler bed's stability check (dashpot rate x dt < 2,
-model.WINKLER_DAMPING_LIMIT): whether the stability rule or convergence sets the default."""
+of its plausible stiffness (compliance.py), each at the joint's default timestep (the largest
+the resolution rules allow) and smaller ones, the last the reference. Where the default is
+below the cap, also coarser steps, up to the Winkler bed's stability check (dashpot rate x dt
+< 2, model.WINKLER_DAMPING_LIMIT): whether the stability rule or convergence sets it."""
 SPEED_RTOL = 0.01  # speed within 1 % of the reference's, or within the seeds' scatter
 HOP_RTOL = 0.03  # median hop height within 3 % of the reference's
 

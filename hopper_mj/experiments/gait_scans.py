@@ -35,6 +35,7 @@ from hopper_mj.experiments.observe import (
     o2_holds,
 )
 from hopper_mj.physics import compliance
+from hopper_mj.physics import model as hm
 from hopper_mj.physics.params import HopperParams
 
 FAST_V = 5.5
@@ -93,7 +94,7 @@ def bed_markdown(res: dict[str, dict[str, Any]]) -> str:
                          f"{m['hops_per_period']:.2f}, {m['led_top_change_a']:.2f}, "
                          f"{m['tilt_amplitude_deg']:.2f}, {'yes' if ok else 'no'}")
         lines.append(f"| {v:g} | {p.bed_contact.timeconst_s:.3g} | "
-                     f"{relaxation_periods(p):.2f} | {p.resolved_timestep_s:g} | "
+                     f"{relaxation_periods(p):.2f} | {hm.resolved_timestep_s(p):g} | "
                      + " | ".join(cells) + " |")
     lines += ["", "- The stiffest V_s at which O2's criterion holds: " + "; ".join(
         f"{b} {stiffest[b]:g} m/s" if b in stiffest else f"{b} none" for b in FAST_BEDS) + "."]

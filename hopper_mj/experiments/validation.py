@@ -36,6 +36,7 @@ from hopper_mj.experiments.observe import (
 )
 from hopper_mj.io import atomic_write_bytes, check_outputs, provenance, write_sidecar
 from hopper_mj.physics import compliance
+from hopper_mj.physics import model as hm
 from hopper_mj.physics.params import HopperParams
 
 QUICK_DURATION_S = 0.6
@@ -399,7 +400,7 @@ def markdown(rows: Sequence[Row], *, quick: bool, command: str,
         f"One parameter set: the defaults (alpha_x = {p.alpha_x:g}, the only fitted number; "
         f"{_bed_words(p)}; cubic cutoff, poppy seeds at 5.5 V: alpha_z "
         f"{p.resolved_alpha_z:.3f}, h {p.resolved_h_m:.3f} A, Gamma {p.gamma:.1f}; timestep "
-        f"{p.resolved_timestep_s:g} s). The 2D column is the reduced model (paper scheme) at "
+        f"{hm.resolved_timestep_s(p):g} s). The 2D column is the reduced model (paper scheme) at "
         "the same parameters through the cross-check's mapping.",
         "",
         f"**{passed} of {len(rows)} observations pass.**",

@@ -22,6 +22,8 @@ from it by :func:`write_canonical` (a test checks they match). Frames (SI, radia
 from __future__ import annotations
 
 import copy
+import dataclasses
+import functools
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -42,7 +44,7 @@ from hopper_mj.physics.bed import (
     contact_elevation,
     shape_layer,
 )
-from hopper_mj.physics.params import HopperParams
+from hopper_mj.physics.params import WINKLER_RATE_DT, HopperParams
 from hopper_mj.physics.surface import BED_GEOM, CONTACT_BED_GEOM, BedSurface, bed_normal
 
 MODELS_DIR = Path(__file__).resolve().parents[2] / "models"
@@ -139,7 +141,7 @@ def build_spec(params: HopperParams | None = None, *, scene: bool = True,
     spec.compiler.degree = False
     spec.compiler.autolimits = True
     opt = spec.option
-    opt.timestep = p.resolved_timestep_s
+    opt.timestep = resolved_timestep_s(p)
     opt.integrator = mujoco.mjtIntegrator.mjINT_RK4  # conserves momentum; see the drive
     opt.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
     # Friction as stiff as Coulomb's rule: with impratio 1 the soft granular-bed contact lets
@@ -309,7 +311,7 @@ def _rigid_contact(spec: mujoco.MjSpec, p: HopperParams) -> None:
     previous step's normal force on the x slide (the "hopper.coulomb" plugin of the native
     library): MuJoCo's convex friction makes a sliding contact lift off at mu times the
     slip speed (docs/crosscheck/README.md), which the 2D model's Eq. (du) does not."""
-    b = 1.0 / p.resolved_timestep_s
+    b = 1.0 / resolved_timestep_s(p)
     solref = [-HARD_STIFFNESS_FRACTION * b * b / 4, -b]
     for geom in (spec.geom(BASE), spec.geom(hbed.BED_GEOM)):
         geom.solref = solref
@@ -477,7 +479,7 @@ def _settle_twist(p: HopperParams, model: mujoco.MjModel, qpos: list[float],
     m.opt.gravity[:] = 0.0
     m.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
     d = mujoco.MjData(m)
-    n = max(1, round(2 * math.pi / (p.omega_rad_s * p.resolved_timestep_s)))
+    n = max(1, round(2 * math.pi / (p.omega_rad_s * resolved_timestep_s(p))))
     v = np.array(qvel, dtype=float)
     lin = [0, 1, 2] if p.joint == "free" else [0, 1]
     com_axes = [0, 1, 2] if p.joint == "free" else [0, 2]
@@ -563,8 +565,29 @@ def decay_rates_1_s(model: mujoco.MjModel) -> tuple[float, float]:
 WINKLER_DAMPING_LIMIT = 2.0
 """The Winkler bed's dashpot rate times the timestep must stay below this, inside RK4's
 :data:`RK4_STABILITY_LIMIT`: at 2.3 (4e-5 s at V_s 12.6 m/s) RK4 holds a spurious rocking
-cycle at rest (docs/yielding_bed.md); the default timestep keeps it at ~1.1
-(params.WINKLER_TIMESTEP_M)."""
+cycle at rest (benchmarks/rest_rocking.py); the default timestep keeps it at
+params.WINKLER_RATE_DT (:func:`resolved_timestep_s`)."""
+
+
+def resolved_timestep_s(p: HopperParams) -> float:
+    """``p.timestep_s`` if given, else the largest step the rules allow: ``p.timestep_cap_s``
+    (the motor, MuJoCo's soft contact) and on the Winkler bed the dashpot's rate x dt at
+    params.WINKLER_RATE_DT in this model, floored to 2 digits (so MJCF keeps it exact)."""
+    return p.timestep_s if p.timestep_s is not None else _default_timestep_s(p)
+
+
+@functools.lru_cache(maxsize=256)
+def _default_timestep_s(p: HopperParams) -> float:
+    def floored(dt: float) -> float:
+        exponent = math.floor(math.log10(dt)) - 1
+        return float(f"{math.floor(dt / 10.0**exponent)}e{exponent}")
+
+    dt = p.timestep_cap_s
+    if p.resolved_contact == "winkler":  # the rate does not depend on the step it is built at
+        probe = hbed.compile_spec(build_spec(dataclasses.replace(p, timestep_s=floored(dt))))
+        rate = decay_rates_1_s(probe)[1]
+        dt = min(dt, WINKLER_RATE_DT / rate) if rate > 0 else dt
+    return floored(dt)
 
 
 def check_suction_stability(p: HopperParams, model: mujoco.MjModel) -> None:
@@ -573,7 +596,7 @@ def check_suction_stability(p: HopperParams, model: mujoco.MjModel) -> None:
     Winkler bed's below :data:`WINKLER_DAMPING_LIMIT` (an explicit force that strong would
     run away, or ring)."""
     suction, bed = decay_rates_1_s(model)
-    dt = p.resolved_timestep_s
+    dt = resolved_timestep_s(p)
     if bed * dt >= WINKLER_DAMPING_LIMIT:
         raise ValueError(
             f"timestep_s={dt:g} is too coarse for the Winkler bed's dashpot at "

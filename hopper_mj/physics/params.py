@@ -57,11 +57,12 @@ MIN_STEPS_PER_TIMECONST = 3.5  # timesteps per contact time constant (docs/conve
 MIN_STEPS_PER_PERIOD = 30  # timesteps per motor period (docs/mujoco_model.md)
 DEFAULT_MAX_TIMESTEP_S = 4.0e-5  # the default timestep's cap (docs/mujoco_model.md)
 # The Winkler bed's dashpot is explicit in RK4: its fastest decay rate (the base rocking on
-# it, 4.5e3 V_s 1/s under the paper's base: model.decay_rates_1_s) times the timestep must
-# stay well inside RK4's interval (2.785): at 4e-5 s and V_s 12.6 m/s (2.3) RK4 holds a
-# spurious rocking cycle at rest (docs/yielding_bed.md). dt <= WINKLER_TIMESTEP_M / V_s
-# keeps it at ~1.1; model.check_suction_stability checks the built model's rate.
-WINKLER_TIMESTEP_M = 2.5e-4
+# it: model.decay_rates_1_s, 5.7e4 1/s at the default bed) times the timestep must stay
+# inside RK4's interval (2.785): at 2.3 (4e-5 s at V_s 12.6 m/s) RK4 holds a spurious rocking
+# cycle at rest (benchmarks/rest_rocking.py). The default timestep keeps the built model's
+# rate x dt at WINKLER_RATE_DT (model.resolved_timestep_s), where docs/convergence.md's rows
+# agree (they do to 1.93) and the rest stays at rest (to 1.93); the model refuses 2.
+WINKLER_RATE_DT = 1.65
 
 # alpha_x (Eq. ax), refitted once for the paper's 30 cm/s on poppy seeds at 5.5 V (Sec. 4.1)
 # on the Winkler bed: hopper_mj.experiments.calibration.tune_alpha_x() (2 s runs) finds even
@@ -95,7 +96,7 @@ class HopperParams:
     velocity-level contact with Coulomb friction on the x slide (the "hopper.coulomb"
     plugin), Euler steps; "hard" is MuJoCo's own velocity-level contact with its convex
     friction cone, RK4 (kept to show why "rigid" exists: models/README.md); ``timestep_s``
-    (None: :attr:`resolved_timestep_s`).
+    (None: the largest the rules allow, ``hopper_mj.physics.model.resolved_timestep_s``).
 
     Suction and drag (Eqs. az, ax, z3): ``alpha_z`` and the cutoff height ``h_m`` (units of
     A) None: derived (:attr:`suction`) from the bed, ``base_holes_per_side`` n (n x n holes
@@ -297,8 +298,11 @@ class HopperParams:
 
     def _check_resolution(self) -> None:
         """The timestep resolves the contact and the motor (measured: docs/mujoco_model.md,
-        "Resolution"); the suction's stability needs the model (model.check_suction_stability)."""
-        dt, tc = self.resolved_timestep_s, self.resolved_solref_timeconst_s
+        "Resolution"); the default does by construction (timestep_cap_s); the suction's and
+        the Winkler bed's stability need the model (model.check_suction_stability)."""
+        if self.timestep_s is None:
+            return
+        dt, tc = self.timestep_s, self.resolved_solref_timeconst_s
         if self.resolved_contact == "soft" and tc < MIN_STEPS_PER_TIMECONST * dt * (1 - 1e-9):
             raise ValueError(
                 f"timestep_s={dt:g} does not resolve the contact: its time constant "
@@ -470,20 +474,16 @@ class HopperParams:
         return self.bed_contact.dampratio
 
     @property
-    def resolved_timestep_s(self) -> float:
-        """``timestep_s`` if given, else the largest step that resolves the contact (soft:
-        MIN_STEPS_PER_TIMECONST; winkler: its dashpot, WINKLER_TIMESTEP_M / V_s) and the
-        motor (MIN_STEPS_PER_PERIOD), at most DEFAULT_MAX_TIMESTEP_S."""
-        if self.timestep_s is not None:
-            return self.timestep_s
+    def timestep_cap_s(self) -> float:
+        """The largest timestep that resolves the motor (MIN_STEPS_PER_PERIOD) and MuJoCo's
+        soft contact (MIN_STEPS_PER_TIMECONST), at most DEFAULT_MAX_TIMESTEP_S. The default
+        timestep is this, or less on the Winkler bed, whose bound needs the built model:
+        ``hopper_mj.physics.model.resolved_timestep_s``."""
         dt = min(DEFAULT_MAX_TIMESTEP_S,
                  1.0 / (MIN_STEPS_PER_PERIOD * self.resolved_frequency_hz))
         if self.resolved_contact == "soft":
             dt = min(dt, self.resolved_solref_timeconst_s / MIN_STEPS_PER_TIMECONST)
-        elif self.resolved_contact == "winkler":
-            dt = min(dt, WINKLER_TIMESTEP_M / self.bed_shear_wave_speed_m_s)
-        exponent = math.floor(math.log10(dt)) - 1  # floor to 2 significant digits, so that
-        return float(f"{math.floor(dt / 10.0**exponent)}e{exponent}")  # MJCF keeps it exact
+        return dt
 
     @property
     def suction(self) -> airflow.SuctionCoefficients:

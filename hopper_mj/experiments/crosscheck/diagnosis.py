@@ -78,7 +78,7 @@ def variant_point(*, variant: str, periods: float = 150.0) -> dict[str, Any]:
     hp, m = _model(variant, rp)
     ref = reduced_metrics(reduced.simulate(rp, periods=periods, method="events"))
     traj = run_mujoco(hp, duration_s=periods / hp.resolved_frequency_hz, seed=None, model=m,
-                      sample_hz=1.0 / hp.resolved_timestep_s)
+                      sample_hz=1.0 / hm.resolved_timestep_s(hp))
     met = mujoco_metrics(traj)
     aw = hp.amplitude_m * hp.omega_rad_s
     on = traj.in_contact & (traj.tau > TWO_PI * TRANSIENT_PERIODS)

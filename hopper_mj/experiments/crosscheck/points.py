@@ -24,6 +24,7 @@ from hopper_mj.experiments.crosscheck.mapping import (
     TWO_PI,
     planar_model,
 )
+from hopper_mj.physics import model as hm
 from hopper_mj.physics.params import HopperParams
 from reduced import ReducedParams
 
@@ -165,9 +166,9 @@ def contact_settings(contact: str = "soft", timeconst_s: float = DEFAULT_TIMECON
 def contact_overrides(timeconst_s: float) -> dict[str, Any]:
     """HopperParams overrides of a soft contact with time constant ``timeconst_s``: dt =
     timeconst / :data:`STEPS_PER_TIMECONST`, but never coarser than the default timestep
-    (``HopperParams().resolved_timestep_s``); dampratio unchanged."""
+    (``hm.resolved_timestep_s(HopperParams())``); dampratio unchanged."""
     tc = check_real("contact_timeconst_s", timeconst_s, lo=1e-6, hi=1e-3)
-    dt = min(HopperParams(contact="soft").resolved_timestep_s, tc / STEPS_PER_TIMECONST)
+    dt = min(hm.resolved_timestep_s(HopperParams(contact="soft")), tc / STEPS_PER_TIMECONST)
     return {"contact": "soft", "solref_timeconst_s": tc, "timestep_s": dt}
 
 
