@@ -96,21 +96,22 @@ class Recorder:
         without a bed (:func:`hopper_mj.engine.stepper.bed_force_rows`)."""
         return engine_stepper.bed_force_rows(self.law, self.sensor, sensors)
 
-    def touching(self, sensors: np.ndarray) -> np.ndarray:
-        """Whether the bed pushes on the mechanism, per sensor row: its contact force is
-        nonzero (a contact found but separating, or inside a penetration it is leaving, is
-        not touching)."""
-        force = self.bed_force_n(sensors)
-        return np.zeros(len(sensors), dtype=bool) if force is None else np.any(force != 0, 1)
+    @staticmethod
+    def touching(force: np.ndarray | None, n_rows: int) -> np.ndarray:
+        """Whether the bed pushes on the mechanism, per row of :meth:`bed_force_n` (None: no
+        bed): its force is nonzero (a contact found but separating, or inside a penetration
+        it is leaving, is not touching)."""
+        return np.zeros(n_rows, dtype=bool) if force is None else np.any(force != 0, 1)
 
     def row_gaps_m(self, sensors: np.ndarray) -> np.ndarray:
         """:meth:`base_gap_m` of the poses in sensor rows (n, nsensordata)."""
         sn = self.sensor
         return self.base_gap_m(sensors[:, sn["platform_pos"]], sensors[:, sn["platform_quat"]])
 
-    def record(self, idx: np.ndarray, states: np.ndarray, sensors: np.ndarray) -> None:
-        """Store samples ``idx`` from their states (rows, mjSTATE_FULLPHYSICS) and the
-        sensor rows computed for those states."""
+    def record(self, idx: np.ndarray, states: np.ndarray, sensors: np.ndarray,
+               force: np.ndarray | None) -> None:
+        """Store samples ``idx`` from their states (rows, mjSTATE_FULLPHYSICS), the sensor
+        rows computed for those states and the bed's force in them (:meth:`bed_force_n`)."""
         c, sn = self.cols, self.sensor
         c["time_s"][idx] = states[:, 0]
         c["qpos"][idx] = states[:, self.qpos]
@@ -123,7 +124,6 @@ class Recorder:
         c["rotor_phase_rad"][idx] = sensors[:, sn["rotor_phase"]][:, 0]
         c["rotor_rate_rad_s"][idx] = sensors[:, sn["rotor_rate"]][:, 0]
         c["gap_m"][idx] = self.base_gap_m(c["pos_m"][idx], c["quat"][idx])
-        force = self.bed_force_n(sensors)
         if force is not None:
             c["in_contact"][idx] = np.any(force != 0, axis=1)
             c["normal_force_n"][idx] = force[:, 2]  # world z of the net bed force
@@ -309,14 +309,16 @@ def _absorb(p: RunPlan, states: np.ndarray, sensors: np.ndarray, done: int, dt: 
         fast = int(np.argmax(speed > MAX_SPEED_A_OMEGA * aw))
         _diverged(p, float(states[fast, 0]), f"platform speed {speed[fast]:.3g} m/s = "
                   f"{speed[fast] / aw:.3g} A omega, beyond {MAX_SPEED_A_OMEGA:g} A omega")
+    force = p.recorder.bed_force_n(sensors)  # every row's, once: events and samples share it
     if hm.CONTACT_SENSOR in p.recorder.sensor:
-        _contact_events(p, sensors, begin[:, 0])
+        _contact_events(p, sensors, force, begin[:, 0])
     k = p.steps_per_sample
     rows = np.arange((-done) % k, len(states), k)  # rows whose step is a multiple of k
     rows = rows[(done + rows) // k < p.n_samples]
     if rows.size:
         idx = (done + rows) // k
-        p.recorder.record(idx, begin[rows], sensors[rows])
+        p.recorder.record(idx, begin[rows], sensors[rows],
+                          None if force is None else force[rows])
         gap = p.recorder.cols["gap_m"][idx]
         bound = (p.params.initial_gap_m
                  + MAX_GAP_GAMMA_A * (p.params.gamma + 1) * p.params.amplitude_m)
@@ -355,10 +357,11 @@ def _remedy(params: HopperParams) -> str:
             "alpha_x/alpha_z")
 
 
-def _contact_events(p: RunPlan, sensors: np.ndarray, times: np.ndarray) -> None:
-    """The contact transitions of a chunk (sensor rows, each row's state time) and the apex
-    of each flight (its base-centre gap, per step)."""
-    found = p.recorder.touching(sensors)
+def _contact_events(p: RunPlan, sensors: np.ndarray, force: np.ndarray | None,
+                    times: np.ndarray) -> None:
+    """The contact transitions of a chunk (sensor rows, the bed's force in them, each row's
+    state time) and the apex of each flight (its base-centre gap, per step)."""
+    found = p.recorder.touching(force, len(sensors))
     start = found[0] if p.contact is None else p.contact
     edges = np.flatnonzero(found != np.concatenate([[start], found[:-1]]))
     gaps = p.recorder.row_gaps_m(sensors) if not found.all() else None
