@@ -1,25 +1,30 @@
 """RK4's spurious rocking at rest on the Winkler bed, per timestep (the default's margin).
 
-The bed's dashpot is explicit; past rate x dt ~2 (RK4's real interval ends at 2.785) the
-integrator holds a rocking cycle that the physics does not have. This puts the free platform
-at rest on the default bed (motor off, no suction), lets it settle for 0.3 s, then records the
-platform's angular speed at every RK4 stage (the callback's calls) and at step ends for 200
-steps. At rest both should be ~0; the bed's net force should carry the weight.
+The bed's dashpots (Lysmer's c, Hall's c_t below Coulomb's limit) and the suction's are
+explicit; past RK4's stability limit (2.785) on their joint decay rate
+(model.decay_rates_1_s) the integrator rocks a platform that the physics keeps at rest,
+until Coulomb's limit bounds it. This puts the free platform at rest on the bed (motor off,
+the suction on), lets it settle for 0.3 s, then records the platform's angular speed at
+every RK4 stage (the callback's calls) and at step ends for 200 steps. At rest both should
+be ~0 and the bed's net force should carry the weight.
 
-    python benchmarks/rest_rocking.py [--dt 1.9e-5 2.9e-5 ...]
+    python benchmarks/rest_rocking.py [--dt 2.5e-5 2.9e-5 ...] [--substrate cornmeal]
+        [--voltage-v 3] [--motor-offset-mm 10]
 
-The timesteps beyond model.WINKLER_DAMPING_LIMIT are run with the check lifted, to show what
-it refuses. Prints one line per timestep.
+Timesteps that the model's check refuses are built without it, to show what it refuses.
+Prints one line per timestep.
 """
 
 from __future__ import annotations
 
 import argparse
+from typing import Any
 
 import mujoco
 import numpy as np
 
 from hopper_mj.physics import aero
+from hopper_mj.physics import bed as hbed
 from hopper_mj.physics import model as hm
 from hopper_mj.physics.params import HopperParams
 
@@ -27,16 +32,12 @@ SETTLE_S = 0.3  # the rotor, its drive off, has spun down by then
 RECORD_STEPS = 200
 
 
-def probe(timestep_s: float) -> dict[str, float]:
-    """Largest angular speed (rad/s) at the RK4 stages and at step ends, the bed dashpot's
-    rate x dt and the bed's net vertical force over the weight, at rest."""
-    p = HopperParams(timestep_s=timestep_s, alpha_z=0.0, alpha_x=0.0)
-    limit = hm.WINKLER_DAMPING_LIMIT
-    hm.WINKLER_DAMPING_LIMIT = float("inf")  # build what the check refuses, to see it
-    try:
-        m = hm.build_model(p)
-    finally:
-        hm.WINKLER_DAMPING_LIMIT = limit
+def probe(timestep_s: float, **params: Any) -> dict[str, float]:
+    """Largest angular speed (rad/s) at the RK4 stages and at step ends, the bed's decay
+    rate x dt (with the suction's) and the bed's net vertical force over the weight, at rest
+    on the model of ``params`` with this timestep."""
+    p = HopperParams(timestep_s=timestep_s, **params)
+    m = hbed.compile_spec(hm.build_spec(p))  # without build_model's check: see what it refuses
     d = mujoco.MjData(m)
     mujoco.mj_resetDataKeyframe(m, d, 0)
     d.qvel[:] = 0.0
@@ -73,15 +74,21 @@ def probe(timestep_s: float) -> dict[str, float]:
 
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    default = hm.resolved_timestep_s(HopperParams())
-    ap.add_argument("--dt", type=float, nargs="+",
-                    default=sorted({1.9e-5, default, 3.4e-5, 4e-5}))
+    ap.add_argument("--dt", type=float, nargs="+", help="timesteps (s); default: the "
+                    "model's default and 1.9e-5, 2.9e-5, 3.4e-5, 4e-5 s")
+    ap.add_argument("--substrate", default="poppy")
+    ap.add_argument("--voltage-v", type=float, default=5.5)
+    ap.add_argument("--motor-offset-mm", type=float, default=0.0)
     args = ap.parse_args(argv)
-    print(f"free platform at rest on the default bed (V_s "
-          f"{HopperParams().bed_shear_wave_speed_m_s:g} m/s), default dt {default:g} s; "
-          f"the model refuses rate x dt >= {hm.WINKLER_DAMPING_LIMIT:g}")
-    for dt in args.dt:
-        r = probe(dt)
+    params = {"substrate": args.substrate, "voltage_v": args.voltage_v,
+              "motor_offset_m": (args.motor_offset_mm * 1e-3, 0.0)}
+    default = hm.resolved_timestep_s(HopperParams(**params))
+    dts = args.dt or sorted({1.9e-5, default, 2.9e-5, 3.4e-5, 4e-5})
+    print(f"free platform at rest on {args.substrate} at {args.voltage_v:g} V (motor off, "
+          f"suction on), motor offset {args.motor_offset_mm:g} mm; default dt {default:g} s; "
+          f"the model refuses rate x dt >= {hm.RK4_STABILITY_LIMIT:g}")
+    for dt in dts:
+        r = probe(dt, **params)
         print(f"dt {dt:.3g} s: rate x dt {r['rate_dt']:.2f}; largest angular speed at the "
               f"RK4 stages {r['stage_rad_s']:.3g} rad/s, at step ends {r['end_rad_s']:.3g}; "
               f"bed Fz / weight {r['fz_over_weight']:.4f}", flush=True)

@@ -1,7 +1,7 @@
 <mujoco model="hopper_scene">
   <compiler angle="radian"/>
 
-  <option timestep="2.9e-05" impratio="10" gravity="0 0 -9.8" integrator="RK4" cone="elliptic">
+  <option timestep="2.7e-05" impratio="10" gravity="0 0 -9.8" integrator="RK4" cone="elliptic">
     <flag warmstart="disable"/>
   </option>
 
@@ -63,6 +63,6 @@
   </custom>
 
   <keyframe>
-    <key name="start" qvel="-0.401784 9.00675e-07 0 0.00013686 -20.5787 -0.281195 1790.71" act="35.8142" ctrl="1790.71"/>
+    <key name="start" qvel="-0.401822 8.57674e-07 0 0.000130326 -20.5729 -0.281116 1790.71" act="35.8142" ctrl="1790.71"/>
   </keyframe>
 </mujoco>

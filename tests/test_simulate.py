@@ -138,10 +138,12 @@ def test_a_run_that_leaves_the_physics_stops(what, change, match):
     (dict(timestep_s=4e-5), r"timestep_s=4e-05 is too coarse for the Winkler bed's dashpot"),
     (dict(frequency_hz=1e4, timestep_s=2e-5, solref_timeconst_s=1e-4),
      r"does not resolve the motor: 5 steps per period"),
-    (dict(alpha_x=1000.0), r"above RK4's stability limit")])
+    (dict(alpha_x=1000.0, timestep_s=2e-5), r"alpha_x=1000.*above RK4's stability limit"),
+    (dict(alpha_x=1000.0, bed="heightfield"), r"alpha_x=1000.*above RK4's stability limit")])
 def test_unresolved_or_unstable_settings_are_refused(kw, match):
     """Measured: dt 1e-3 gave 11.5 cm/s instead of 30, 1e4 Hz 645 cm/s, alpha_x 1000 ran
-    away to 2990 m/s; each is now refused before running."""
+    away to 2990 m/s; each is now refused before running. (On the Winkler bed the default
+    timestep follows the suction's rate too, so there only a given timestep is refused.)"""
     with pytest.raises(ValueError, match=match):
         hopper_mj.simulate(duration_s=0.01, **kw)
 

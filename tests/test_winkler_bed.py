@@ -173,24 +173,43 @@ def test_a_numeric_whose_point_extent_misses_its_points_is_refused(tmp_path, mon
 
 def test_the_default_timestep_holds_the_bed_dashpots_rate_x_dt_on_every_geometry():
     """The default rule sets rate x dt from the built model's own rate (the offset motor's
-    is 25 % above the centred one's), just below params.WINKLER_RATE_DT, and the model
-    accepts it; an explicit step past the limit is refused."""
-    from hopper_mj.physics.params import WINKLER_RATE_DT
+    is 11 % above the centred one's, the suction's at 3 V adds 6 %), just below
+    model.WINKLER_RATE_FRACTION of RK4's limit, and the model accepts it; an explicit step
+    past the limit is refused."""
+    target = hm.WINKLER_RATE_FRACTION * hm.RK4_STABILITY_LIMIT
     for kw in ({}, {"motor_offset_m": (0.01, 0.0)}, {"bed_shear_wave_speed_m_s": 40.0},
-               {"voltage_v": 3.0}):
+               {"substrate": "cornmeal", "voltage_v": 3.0}):
         p = HopperParams(**kw)
         rate_dt = hm.decay_rates_1_s(hm.build_model(p))[1] * hm.resolved_timestep_s(p)
-        assert 0.9 * WINKLER_RATE_DT < rate_dt <= WINKLER_RATE_DT, kw
-    p = HopperParams(motor_offset_m=(0.01, 0.0), timestep_s=2.9e-5)  # the centred default
+        assert 0.9 * target < rate_dt <= target, kw
+    p = HopperParams(motor_offset_m=(0.01, 0.0), timestep_s=2.9e-5)  # rate x dt 2.97
     with pytest.raises(ValueError, match="timestep_s=2.9e-05 is too coarse"):
         hm.build_model(p)
 
 
-def test_at_rest_the_default_timestep_stays_at_rest_and_a_refused_one_rocks(load_benchmark):
+def test_the_bed_rate_counts_halls_dashpot_and_the_suction():
+    """The Winkler bed's rate is the generalized eigenvalue of all the explicit dashpots on
+    the resting base: above the same without the suction, which is above what Lysmer's
+    vertical c alone gives the whole mass in heave, and below the sum of the suction's and the
+    bed's separate rates (they share modes)."""
+    p = HopperParams()
+    with_suction = hm.decay_rates_1_s(hm.build_model(p))
+    no_suction = hm.decay_rates_1_s(hm.build_model(HopperParams(alpha_z=0.0)))
+    assert no_suction[0] == 0.0 and with_suction[0] > 0
+    assert no_suction[1] < with_suction[1] < no_suction[1] + with_suction[0]
+    m = hm.build_model(p)
+    law = aero.AeroLaw.from_model(m)
+    assert law is not None and law.winkler is not None
+    assert no_suction[1] > law.winkler.damping_n_s_m / hm.total_mass_kg(m)
+
+
+@pytest.mark.parametrize("kw", [{}, {"substrate": "cornmeal", "voltage_v": 3.0}])
+def test_at_rest_the_default_timestep_stays_at_rest_and_past_rk4s_limit_it_rocks(
+        load_benchmark, kw):
     """benchmarks/rest_rocking.py: at the default timestep the platform resting on the bed
-    keeps no angular speed at any RK4 stage; at 4e-5 s (rate x dt 2.3, refused) RK4 rocks."""
+    keeps no angular speed at any RK4 stage; at a step past RK4's limit (refused) it rocks."""
     probe = load_benchmark("rest_rocking").probe
-    calm = probe(hm.resolved_timestep_s(HopperParams()))
+    calm = probe(hm.resolved_timestep_s(HopperParams(**kw)), **kw)
     assert calm["stage_rad_s"] < 1e-6 and abs(calm["fz_over_weight"] - 1.0) < 1e-3
-    rocking = probe(4e-5)
-    assert rocking["rate_dt"] > 2.0 and rocking["stage_rad_s"] > 1e-2
+    rocking = probe(3.4e-5, **kw)
+    assert rocking["rate_dt"] > hm.RK4_STABILITY_LIMIT and rocking["stage_rad_s"] > 1e-2

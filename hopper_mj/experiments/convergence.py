@@ -35,7 +35,7 @@ def _default_timestep(joint: str, shear_wave_speed_m_s: float) -> float:
 
 _SOFT, _STIFF = compliance.SHEAR_WAVE_SPEED_RANGE_M_S
 _DEFAULT = compliance.SHEAR_WAVE_SPEED_M_S
-_STEPS_S = {_SOFT: (2e-5, 1e-5), _DEFAULT: (3.4e-5, 2.4e-5, 1.9e-5, 1e-5, 5e-6),
+_STEPS_S = {_SOFT: (2e-5, 1e-5), _DEFAULT: (2.9e-5, 2.4e-5, 1.9e-5, 1e-5, 5e-6),
             _STIFF: (1e-5, 6.2e-6, 2.5e-6)}
 CASES: tuple[tuple[str, float, float], ...] = tuple(
     (joint, dt, v_s) for joint in ("planar", "free") for v_s, dts in _STEPS_S.items()
@@ -43,8 +43,9 @@ CASES: tuple[tuple[str, float, float], ...] = tuple(
 """(joint, timestep_s, bed_shear_wave_speed_m_s): the default bed and the soft and stiff ends
 of its plausible stiffness (compliance.py), each at the joint's default timestep (the largest
 the resolution rules allow) and smaller ones, the last the reference. Where the default is
-below the cap, also coarser steps, up to the Winkler bed's stability check (dashpot rate x dt
-< 2, model.WINKLER_DAMPING_LIMIT): whether the stability rule or convergence sets it."""
+below the cap, also coarser steps, up to the Winkler bed's stability check (its and the
+suction's dashpots' rate x dt < model.RK4_STABILITY_LIMIT): whether the stability rule or
+convergence sets it."""
 SPEED_RTOL = 0.01  # speed within 1 % of the reference's, or within the seeds' scatter
 HOP_RTOL = 0.03  # median hop height within 3 % of the reference's
 

@@ -44,7 +44,7 @@ from hopper_mj.physics.bed import (
     contact_elevation,
     shape_layer,
 )
-from hopper_mj.physics.params import WINKLER_RATE_DT, HopperParams
+from hopper_mj.physics.params import HopperParams
 from hopper_mj.physics.surface import BED_GEOM, CONTACT_BED_GEOM, BedSurface, bed_normal
 
 MODELS_DIR = Path(__file__).resolve().parents[2] / "models"
@@ -527,10 +527,11 @@ must stay below it."""
 
 def decay_rates_1_s(model: mujoco.MjModel) -> tuple[float, float]:
     """The fastest decay rates (1/s) the explicit dashpots can give the mechanism, (the
-    suction's, the Winkler bed's): the largest generalized eigenvalue of (D, M) at the start
-    keyframe, with D the damping matrix of the suction at full strength (cutoff 1: the base
-    touching the bed), or of the bed's dashpots with every point touching, and M the mass
-    matrix. 0 for what the model does not have."""
+    suction's, the Winkler bed's with the suction beside it): the largest generalized
+    eigenvalue of (D, M) at the start keyframe, with M the mass matrix and D the damping
+    matrix of the suction at full strength (cutoff 1: the base touching the bed), plus on the
+    bed its dashpots with every point touching: Lysmer's c along the normal and Hall's c_t
+    along the bed (the friction below Coulomb's limit). 0 for what the model does not have."""
     law = aero.AeroLaw.from_model(model)
     if law is None or law.bed.kind == "none":
         return 0.0, 0.0
@@ -543,36 +544,46 @@ def decay_rates_1_s(model: mujoco.MjModel) -> tuple[float, float]:
     mujoco.mj_fullM(model, d, mass)
     jac = np.zeros((3, model.nv))
 
-    def rate(points: np.ndarray, gain: np.ndarray) -> float:
-        damping = np.zeros((model.nv, model.nv))
+    def damping(points: np.ndarray, gain: np.ndarray) -> np.ndarray:
+        out = np.zeros((model.nv, model.nv))
         for pos, weight in zip(points[:, :3], points[:, 3], strict=True):
             mujoco.mj_jac(model, d, jac, None, d.xpos[b] + rot @ pos, b)
-            damping += weight * (jac.T @ gain @ jac)
-        return float(scipy.linalg.eigh(damping, mass, eigvals_only=True).max())
+            out += weight * (jac.T @ gain @ jac)
+        return out
 
-    suction = 0.0
+    def rate(points: np.ndarray, gain: np.ndarray, beside: np.ndarray | float = 0.0) -> float:
+        total = damping(points, gain) + beside
+        return float(scipy.linalg.eigh(total, mass, eigvals_only=True).max())
+
+    n = bed_normal(law.bed, d.xpos[b][None, :2])[0]
+    normal, tangent = np.outer(n, n), np.eye(3) - np.outer(n, n)
+    suction, suction_damping = 0.0, np.zeros((model.nv, model.nv))
     if law.alpha_z != 0 or law.alpha_x != 0:
-        n = bed_normal(law.bed, d.xpos[b][None, :2])[0]
-        gain = law.alpha_z * np.outer(n, n) + law.alpha_x * (np.eye(3) - np.outer(n, n))
         patches = np.column_stack([law.patch_pos_m, law.patch_weight])
-        suction = rate(patches, law.mass_kg * law.omega_rad_s * gain)
+        suction_damping = damping(patches, law.mass_kg * law.omega_rad_s
+                                  * (law.alpha_z * normal + law.alpha_x * tangent))
+        suction = float(scipy.linalg.eigh(suction_damping, mass, eigvals_only=True).max())
     bed = 0.0
-    if law.winkler is not None:
-        bed = rate(law.winkler.points, law.winkler.damping_n_s_m * np.diag([0.0, 0.0, 1.0]))
+    if law.winkler is not None:  # below Coulomb's limit the friction is Hall's dashpot c_t
+        w = law.winkler
+        bed = rate(w.points, w.damping_n_s_m * normal + w.shear_damping_n_s_m * tangent,
+                   suction_damping)
     return suction, bed
 
 
-WINKLER_DAMPING_LIMIT = 2.0
-"""The Winkler bed's dashpot rate times the timestep must stay below this, inside RK4's
-:data:`RK4_STABILITY_LIMIT`: at 2.3 (4e-5 s at V_s 12.6 m/s) RK4 holds a spurious rocking
-cycle at rest (benchmarks/rest_rocking.py); the default timestep keeps it at
-params.WINKLER_RATE_DT (:func:`resolved_timestep_s`)."""
+WINKLER_RATE_FRACTION = 0.9
+"""The default timestep puts the Winkler bed's decay rate (its dashpots and the suction's
+together: :func:`decay_rates_1_s`) times dt at this fraction of :data:`RK4_STABILITY_LIMIT`.
+Past the limit RK4 rocks a resting platform (benchmarks/rest_rocking.py: 2.84 and 3.13
+rock, 2.67 does not); the rest is a margin for the rate's change with the pose, which the
+start keyframe does not see."""
 
 
 def resolved_timestep_s(p: HopperParams) -> float:
     """``p.timestep_s`` if given, else the largest step the rules allow: ``p.timestep_cap_s``
-    (the motor, MuJoCo's soft contact) and on the Winkler bed the dashpot's rate x dt at
-    params.WINKLER_RATE_DT in this model, floored to 2 digits (so MJCF keeps it exact)."""
+    (the motor, MuJoCo's soft contact) and on the Winkler bed the dashpots' rate x dt at
+    :data:`WINKLER_RATE_FRACTION` of RK4's limit in this model, floored to 2 digits (so MJCF
+    keeps it exact)."""
     return p.timestep_s if p.timestep_s is not None else _default_timestep_s(p)
 
 
@@ -586,32 +597,33 @@ def _default_timestep_s(p: HopperParams) -> float:
     if p.resolved_contact == "winkler":  # the rate does not depend on the step it is built at
         probe = hbed.compile_spec(build_spec(dataclasses.replace(p, timestep_s=floored(dt))))
         rate = decay_rates_1_s(probe)[1]
-        dt = min(dt, WINKLER_RATE_DT / rate) if rate > 0 else dt
+        if rate > 0:
+            dt = min(dt, WINKLER_RATE_FRACTION * RK4_STABILITY_LIMIT / rate)
     return floored(dt)
 
 
 def check_suction_stability(p: HopperParams, model: mujoco.MjModel) -> None:
     """ValueError unless the explicit dashpots' fastest decay rates times the timestep are
-    inside RK4's stability interval: the suction's below :data:`RK4_STABILITY_LIMIT`, the
-    Winkler bed's below :data:`WINKLER_DAMPING_LIMIT` (an explicit force that strong would
-    run away, or ring)."""
+    inside RK4's stability interval, :data:`RK4_STABILITY_LIMIT` (an explicit force that
+    strong would run away, or ring): the suction's, and the Winkler bed's with the suction
+    beside it (:func:`decay_rates_1_s`)."""
     suction, bed = decay_rates_1_s(model)
     dt = resolved_timestep_s(p)
-    if bed * dt >= WINKLER_DAMPING_LIMIT:
+    if suction * dt >= RK4_STABILITY_LIMIT:  # the suction's own first: it names its cause
         raise ValueError(
-            f"timestep_s={dt:g} is too coarse for the Winkler bed's dashpot at "
-            f"bed_shear_wave_speed_m_s={p.bed_shear_wave_speed_m_s:g}: its decay rate "
-            f"{bed:.3g} /s x timestep = {bed * dt:.3g}, above {WINKLER_DAMPING_LIMIT} (RK4 "
-            f"rings); use timestep_s <= {WINKLER_DAMPING_LIMIT / bed:.2g}, or leave it None")
-    if suction * dt < RK4_STABILITY_LIMIT:
-        return
-    raise ValueError(
-        f"alpha_x={p.alpha_x:g}, alpha_z={p.resolved_alpha_z:g} give the suction a decay rate "
-        f"of {suction:.3g} /s: with timestep_s={dt:g}, rate x timestep = "
-        f"{suction * dt:.3g}, above RK4's stability limit {RK4_STABILITY_LIMIT} for this "
-        f"explicit force; lower alpha_x/alpha_z about "
-        f"{suction * dt / RK4_STABILITY_LIMIT:.3g}-fold, or use timestep_s < "
-        f"{RK4_STABILITY_LIMIT / suction:.3g}")
+            f"alpha_x={p.alpha_x:g}, alpha_z={p.resolved_alpha_z:g} give the suction a decay "
+            f"rate of {suction:.3g} /s: with timestep_s={dt:g}, rate x timestep = "
+            f"{suction * dt:.3g}, above RK4's stability limit {RK4_STABILITY_LIMIT} for this "
+            f"explicit force; lower alpha_x/alpha_z about "
+            f"{suction * dt / RK4_STABILITY_LIMIT:.3g}-fold, or use timestep_s < "
+            f"{RK4_STABILITY_LIMIT / suction:.3g}")
+    if bed * dt >= RK4_STABILITY_LIMIT:
+        raise ValueError(
+            f"timestep_s={dt:g} is too coarse for the Winkler bed's dashpots at "
+            f"bed_shear_wave_speed_m_s={p.bed_shear_wave_speed_m_s:g}: their decay rate "
+            f"{bed:.3g} /s (with the suction's) x timestep = {bed * dt:.3g}, above RK4's "
+            f"stability limit {RK4_STABILITY_LIMIT}; use timestep_s < "
+            f"{RK4_STABILITY_LIMIT / bed:.2g}, or leave it None")
 
 
 def to_xml(params: HopperParams | None = None, *, scene: bool = True,

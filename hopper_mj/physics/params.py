@@ -56,13 +56,8 @@ DEFAULT_VOLTAGE_V = 5.5  # the paper's fastest case, 285 Hz (Sec. 2)
 MIN_STEPS_PER_TIMECONST = 3.5  # timesteps per contact time constant (docs/convergence.md)
 MIN_STEPS_PER_PERIOD = 30  # timesteps per motor period (docs/mujoco_model.md)
 DEFAULT_MAX_TIMESTEP_S = 4.0e-5  # the default timestep's cap (docs/mujoco_model.md)
-# The Winkler bed's dashpot is explicit in RK4: its fastest decay rate (the base rocking on
-# it: model.decay_rates_1_s, 5.7e4 1/s at the default bed) times the timestep must stay
-# inside RK4's interval (2.785): at 2.3 (4e-5 s at V_s 12.6 m/s) RK4 holds a spurious rocking
-# cycle at rest (benchmarks/rest_rocking.py). The default timestep keeps the built model's
-# rate x dt at WINKLER_RATE_DT (model.resolved_timestep_s), where docs/convergence.md's rows
-# agree (they do to 1.93) and the rest stays at rest (to 1.93); the model refuses 2.
-WINKLER_RATE_DT = 1.65
+# The Winkler bed's dashpots are explicit in RK4, so on it the default timestep follows
+# their decay rate in the built model (model.resolved_timestep_s), not a rule here.
 
 # alpha_x (Eq. ax), refitted once for the paper's 30 cm/s on poppy seeds at 5.5 V (Sec. 4.1)
 # on the Winkler bed: hopper_mj.experiments.calibration.tune_alpha_x() (2 s runs) finds even
