@@ -198,9 +198,11 @@ def _o6(res: dict) -> Row:
     flat = res["glass_flat"]["3d"]["speed_cm_s"]
     poppy = res["poppy_5.5v"]["3d"]["speed_cm_s"]
 
-    def fmt(model: str) -> str:
+    def fmt(model: str) -> str:  # in 3D with the largest tilt: a base that flips is slow
         return "; ".join(f"{n[6:]}: {_fmt(res[n][model]['speed_cm_s'], '.1f')} cm/s (alpha_z "
-                         f"{res[n]['params'].resolved_alpha_z:.3g})"
+                         f"{res[n]['params'].resolved_alpha_z:.3g}"
+                         + (f", largest tilt {res[n][model]['max_tilt_deg']:.0f} deg)"
+                            if model == "3d" else ")")
                          for n in ["glass_flat", *holes])
 
     faster = [res[n]["3d"]["speed_cm_s"] > flat for n in holes]
