@@ -12,7 +12,7 @@ be ~0 and the bed's net force should carry the weight.
         [--voltage-v 3] [--motor-offset-mm 10]
 
 Timesteps that the model's check refuses are built without it, to show what it refuses.
-Prints one line per timestep.
+Prints the rate's range over the rotor's angle and small tilts, then one line per timestep.
 """
 
 from __future__ import annotations
@@ -72,6 +72,31 @@ def probe(timestep_s: float, **params: Any) -> dict[str, float]:
             "fz_over_weight": float(fz / (hm.total_mass_kg(m) * -m.opt.gravity[2]))}
 
 
+ROTOR_ANGLES = 12  # rotor angles over a turn
+TILTS_DEG = (-1.0, 1.0)  # roll and pitch about the start (O5's visible bound)
+
+
+def pose_rates(**params: Any) -> tuple[float, float, float]:
+    """The bed's decay rate (1/s) at the start keyframe, and its smallest and largest ratio
+    to it over the rotor's angle (ROTOR_ANGLES a turn) and a roll or pitch of TILTS_DEG
+    (every point touching): how far the start's rate stands for the run's."""
+    m = hbed.compile_spec(hm.build_spec(HopperParams(**params)))
+    start = m.key_qpos[0].copy()
+    rotor = m.jnt_qposadr[-1]  # the rotor's hinge, the last joint
+    at_start = hm.decay_rates_1_s(m)[1]
+    ratios = []
+    for angle in np.linspace(0.0, 2.0 * np.pi, ROTOR_ANGLES, endpoint=False):
+        for axis in np.eye(3)[:2]:
+            for tilt in (0.0, *TILTS_DEG):
+                half = 0.5 * np.radians(tilt)
+                turn = np.concatenate([[np.cos(half)], np.sin(half) * axis])
+                m.key_qpos[0] = start
+                m.key_qpos[0, rotor] += angle
+                mujoco.mju_mulQuat(m.key_qpos[0, 3:7], start[3:7].copy(), turn)
+                ratios.append(hm.decay_rates_1_s(m)[1] / at_start)
+    return at_start, min(ratios), max(ratios)
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--dt", type=float, nargs="+", help="timesteps (s); default: the "
@@ -87,6 +112,10 @@ def main(argv: list[str] | None = None) -> None:
     print(f"free platform at rest on {args.substrate} at {args.voltage_v:g} V (motor off, "
           f"suction on), motor offset {args.motor_offset_mm:g} mm; default dt {default:g} s; "
           f"the model refuses rate x dt >= {hm.RK4_STABILITY_LIMIT:g}")
+    rate, low, high = pose_rates(**params)
+    print(f"bed decay rate (with the suction's) at the start {rate:.4g} 1/s; over the rotor's "
+          f"angle and +-1 deg of roll or pitch {low:.3f}-{high:.3f} of it (the default's margin "
+          f"to RK4's limit: {1 / hm.WINKLER_RATE_FRACTION:.3f})")
     for dt in dts:
         r = probe(dt, **params)
         print(f"dt {dt:.3g} s: rate x dt {r['rate_dt']:.2f}; largest angular speed at the "

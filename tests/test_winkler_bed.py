@@ -213,3 +213,12 @@ def test_at_rest_the_default_timestep_stays_at_rest_and_past_rk4s_limit_it_rocks
     assert calm["stage_rad_s"] < 1e-6 and abs(calm["fz_over_weight"] - 1.0) < 1e-3
     rocking = probe(3.4e-5, **kw)
     assert rocking["rate_dt"] > hm.RK4_STABILITY_LIMIT and rocking["stage_rad_s"] > 1e-2
+
+
+def test_the_default_margin_covers_the_rates_change_with_the_pose(load_benchmark):
+    """The rate is taken at the start keyframe; over the rotor's angle and a degree of roll
+    or pitch it changes by a few per cent, inside the default's margin to RK4's limit."""
+    at_start, low, high = load_benchmark("rest_rocking").pose_rates()
+    assert at_start > 0 and low <= 1.0 <= high
+    assert high - low > 1e-3  # the pose does move it
+    assert high < 1.0 / hm.WINKLER_RATE_FRACTION
