@@ -47,10 +47,9 @@ def probe(timestep_s: float, **params: Any) -> dict[str, float]:
     body = law.body_id
     stages: list[np.ndarray] = []
 
-    def passive(mm: mujoco.MjModel, dd: mujoco.MjData) -> None:
+    def passive(mm: mujoco.MjModel, dd: mujoco.MjData) -> None:  # the Python law, watched
         stages.append(dd.qvel[3:6].copy())
-        f, t = law.wrench(mm, dd)
-        mujoco.mj_applyFT(mm, dd, f, t, dd.xpos[body], body, dd.qfrc_passive)
+        aero.passive_callback(mm, dd)
 
     ends = []
     mujoco.set_mjcb_passive(passive)

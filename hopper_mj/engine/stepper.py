@@ -192,7 +192,7 @@ class Stepper:
             raise SimulationDiverged(
                 f"the hopper went unstable between t = {t0:.6g} and {self.data.time:.6g} s "
                 f"(MuJoCo: {what}) at timestep {self.timestep_s:g} s; try a smaller "
-                + ("timestep_s (its bed's dashpot: model.winkler_timestep_s gives the default)"
+                + ("timestep_s (its bed's dashpots: model.resolved_timestep_s gives the default)"
                    if self.params.resolved_contact == "winkler"
                    else "timestep_s or a larger solref_timeconst_s"), time_s=t0)
         return self

@@ -551,8 +551,7 @@ def decay_rates_1_s(model: mujoco.MjModel) -> tuple[float, float]:
             out += weight * (jac.T @ gain @ jac)
         return out
 
-    def rate(points: np.ndarray, gain: np.ndarray, beside: np.ndarray | float = 0.0) -> float:
-        total = damping(points, gain) + beside
+    def rate(total: np.ndarray) -> float:
         return float(scipy.linalg.eigh(total, mass, eigvals_only=True).max())
 
     n = bed_normal(law.bed, d.xpos[b][None, :2])[0]
@@ -562,12 +561,12 @@ def decay_rates_1_s(model: mujoco.MjModel) -> tuple[float, float]:
         patches = np.column_stack([law.patch_pos_m, law.patch_weight])
         suction_damping = damping(patches, law.mass_kg * law.omega_rad_s
                                   * (law.alpha_z * normal + law.alpha_x * tangent))
-        suction = float(scipy.linalg.eigh(suction_damping, mass, eigvals_only=True).max())
+        suction = rate(suction_damping)
     bed = 0.0
     if law.winkler is not None:  # below Coulomb's limit the friction is Hall's dashpot c_t
         w = law.winkler
-        bed = rate(w.points, w.damping_n_s_m * normal + w.shear_damping_n_s_m * tangent,
-                   suction_damping)
+        bed = rate(damping(w.points, w.damping_n_s_m * normal + w.shear_damping_n_s_m * tangent)
+                   + suction_damping)
     return suction, bed
 
 
