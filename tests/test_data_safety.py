@@ -377,6 +377,32 @@ def test_claims_are_given_back_on_interrupt(points, tmp_path):
     assert list((store / "points").glob("*.lock")) == []
 
 
+def test_a_result_stored_while_another_process_reads_is_kept(tmp_path, monkeypatch):
+    """A waiting run reads a point's file while its owner renames the result in: only the
+    file found unreadable may be removed, never the good one that replaced it (stop 27's CI
+    saw a point computed twice and its owner's result vanish)."""
+    from hopper_mj.experiments import store as store_mod
+
+    path = store_mod.point_path(tmp_path, "k")
+    path.parent.mkdir()
+    assert store_mod.stored(tmp_path, "k") is None  # missing: nothing to remove
+    path.write_text("{truncated")
+    real_read = store_mod.read_json
+
+    def read_then_owner_writes(p):
+        try:
+            return real_read(p)
+        finally:  # the owner's atomic rename lands after the bad file was read
+            io.write_json(path, {"result": {"square": 4}})
+
+    monkeypatch.setattr(store_mod, "read_json", read_then_owner_writes)
+    assert store_mod.stored(tmp_path, "k") is None
+    monkeypatch.setattr(store_mod, "read_json", real_read)
+    assert store_mod.stored(tmp_path, "k") == {"square": 4}  # the owner's result survived
+    path.write_text("{truncated")
+    assert store_mod.stored(tmp_path, "k") is None and not path.exists()  # bad: removed
+
+
 def test_concurrent_sweeps_compute_each_point_once(points, tmp_path):
     store, log = tmp_path / "store", tmp_path / "calls.log"
     script = textwrap.dedent(

@@ -77,10 +77,17 @@ def stored(store: Path, key: str) -> dict[str, Any] | None:
     """The stored result of a point, or None (an unreadable file is removed: recompute)."""
     path = point_path(store, key)
     try:
+        inode = path.stat().st_ino
+    except FileNotFoundError:
+        return None
+    try:
         return read_json(path)["result"]
     except (ValueError, KeyError, TypeError):
-        if path.is_file():
-            path.unlink(missing_ok=True)  # unreadable (atomic writes make this rare)
+        try:  # remove only the file found unreadable, not one another process renamed in since
+            if path.stat().st_ino == inode:
+                path.unlink()
+        except FileNotFoundError:
+            pass
         return None
 
 
