@@ -135,18 +135,49 @@ int hopper_bench_grid_wrench(const mjModel* m, const mjData* d, mjtNum out[6]) {
 #endif
 }
 
+// The Winkler bed's points at the state in d: -2 without the bed, -1 when add_bed_forces
+// skips them all by their extent (the usual case in flight), else how many bear (depth > 0
+// and a pushing normal force), by add_bed_forces' own tests.
+int hopper_bench_bed_points(const mjModel* m, const mjData* d) {
+  int n = 0;
+  const mjtNum* p = law_params(m, &n);
+  if (!p || (int)p[12] != 1 || (int)p[2] < 0) return -2;
+  mjtNum vel6[6];
+  int body = (int)p[1];
+  body_velocity(m, d, body, vel6);
+  const mjtNum *R = d->xmat + 9 * body, *xpos = d->xpos + 3 * body, *w = vel6, *v = vel6 + 3;
+  mjtNum plane_z = m->geom_pos[3 * (int)p[2] + 2];
+  mjtNum low = fmin(R[8] * p[20], R[8] * p[21]) - fabs(R[6]) * p[18] - fabs(R[7]) * p[19];
+  if (plane_z - (xpos[2] + low) < -1e-9) return -1;
+  const mjtNum* pts = p + HOPPER_HEADER_SIZE + HOPPER_PATCH_STRIDE * n;
+  int bearing = 0;
+  for (int j = 0; j < (int)p[13]; j++) {
+    const mjtNum* pk = pts + HOPPER_PATCH_STRIDE * j;
+    mjtNum rx = R[0] * pk[0] + R[1] * pk[1] + R[2] * pk[2];
+    mjtNum ry = R[3] * pk[0] + R[4] * pk[1] + R[5] * pk[2];
+    mjtNum rz = R[6] * pk[0] + R[7] * pk[1] + R[8] * pk[2];
+    mjtNum depth = plane_z - (xpos[2] + rz), vz = v[2] + (w[0] * ry - w[1] * rx);
+    bearing += depth > 0 && (pk[3] * p[14]) * depth - (pk[3] * p[15]) * vz > 0;
+  }
+  return bearing;
+}
+
 // Seconds per call of part `part` over n calls at the state in d (hot caches), or -1 where
 // the part does not apply: 0 an indirect call of a callback that does no work, 1 the law's
 // lookup (law_params), 2 the body's velocity, 3 the plane path's lane sums (the kernel),
-// 4 the J^T product (apply_wrench), 5 wrench() (1 + 2 + 3 and set-up), 6 the callback's
-// whole work (hopper_aero_qfrc), 7 the grid moment form in place of 3.
+// 4 the J^T product (apply_wrench), 5 wrench() (1 + 2 + 3 + 8 and set-up), 6 the
+// callback's whole work (hopper_aero_qfrc), 7 the grid moment form in place of 3, 8 the
+// Winkler bed's points (add_bed_forces; -1 without the bed).
 double hopper_bench_part(const mjModel* m, mjData* d, int part, long n) {
   PlaneIn in;
   mjtNum vel6[6], out[6], force[3] = {0.1, 0.2, 0.3}, torque[3] = {1e-3, 2e-3, 3e-3};
   mjtNum qfrc[64] = {0};  // the generalized force (the hopper has 7 dofs)
   int np = 0;
   if (m->nv > 64 || !plane_inputs(m, d, &in, vel6)) return -1;
-  int body = (int)law_params(m, &np)[1];
+  const mjtNum* p = law_params(m, &np);
+  int body = (int)p[1];
+  if (part == 8 && (int)p[12] != 1) return -1;
+  mjtNum plane_z = m->geom_pos[3 * (int)p[2] + 2];
 #ifdef HOPPER_HAVE_AVX2_PATH
   Grid4 g;
   if (part == 7 && (!have_avx2() || !grid_of(&in, &g))) return -1;
@@ -167,6 +198,11 @@ double hopper_bench_part(const mjModel* m, mjData* d, int part, long n) {
 #ifdef HOPPER_HAVE_AVX2_PATH
       case 7: grid_sums(&in, &g, out); sink = out[2]; break;
 #endif
+      case 8:
+        add_bed_forces(p, np, d->xpos + 3 * body, in.R, in.v, in.w, plane_z, force, torque,
+                       1);
+        sink = force[2];
+        break;
       default: return -1;
     }
   }

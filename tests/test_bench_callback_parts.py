@@ -51,8 +51,41 @@ def test_every_part_is_timed_on_the_default_model(bench):
     h = bench.harness()
     for part in bench.PARTS:
         sec = h.hopper_bench_part(m._address, d._address, part, 1000)
-        if part == 7 and not native.simd_path():
+        if (part == 7 and not native.simd_path()) or part == 8:  # 8: no bed on "soft"
             assert sec == -1
         else:
             assert 0 < sec < 1e-4, (part, sec)
     assert h.hopper_bench_part(m._address, d._address, 99, 10) == -1  # no such part
+
+
+def test_bed_points_are_counted_and_timed_by_the_laws_own_tests(bench):
+    """On the Winkler bed the harness counts the bearing points as the Python law does
+    (AeroLaw.bed_forces: a point bears where its normal force is positive), -1 where their
+    extent is clear of the bed, and times add_bed_forces."""
+    from hopper_mj.physics.aero import AeroLaw
+
+    m = build_model(HopperParams())
+    law = AeroLaw.from_model(m)
+    d = mujoco.MjData(m)
+    h = bench.harness()
+    counts = []
+    for st in _tilted_moving_states(m, 100):
+        mujoco.mj_setState(m, d, st, STATE_SPEC)
+        mujoco.mj_forward(m, d)
+        vel6 = np.empty(6)
+        mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_XBODY, law.body_id, vel6, 0)
+        b = law.body_id
+        _, f = law.bed_forces(d.xpos[b], d.xmat[b].reshape(3, 3), vel6[3:], vel6[:3])
+        got = h.hopper_bench_bed_points(m._address, d._address)
+        want = int((f[:, 2] > 0).sum())
+        assert got == want or (got == -1 and want == 0)
+        counts.append(got)
+    assert min(counts) == -1 and max(counts) > 0  # both cases occur among the states
+    mujoco.mj_resetDataKeyframe(m, d, m.key(KEYFRAME).id)  # the start: 0.5 A above the bed
+    mujoco.mj_forward(m, d)
+    assert h.hopper_bench_bed_points(m._address, d._address) == -1
+    base_z = law.winkler.points[:, 2].min()
+    d.qpos[2], d.qvel[:] = law.bed.height_m - base_z - 1e-6, 0.0  # level, pressed in 1 um
+    mujoco.mj_forward(m, d)  # at rest in the bed every point bears its share
+    assert h.hopper_bench_bed_points(m._address, d._address) == 64
+    assert 0 < h.hopper_bench_part(m._address, d._address, 8, 1000) < 1e-4

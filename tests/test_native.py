@@ -169,12 +169,14 @@ def test_the_law_reads_the_body_velocity_mj_objectVelocity_gives(model):
 
 
 @pytest.mark.parametrize("kw", [dict(), dict(joint="planar"), dict(aero_patches=3),
-                                dict(aero_patches=5, substrate="millet", voltage_v=3.0)])
+                                dict(aero_patches=5, substrate="millet", voltage_v=3.0),
+                                dict(winkler_points=5)])
 def test_plane_path_in_simd_lanes_and_in_plain_c_gives_the_same_bits(kw):
     """The cubic law on a plane runs four patches per AVX2 lane group where the processor
-    has AVX2, else in plain C: the same operations in the same order, so the same wrench to
-    the bit (odd patch counts too, whose spare lanes carry weight 0), and the Python law's
-    to rounding; on states near, on and above the bed, tilted and rotating."""
+    has AVX2, else in plain C, and so do the Winkler bed's points: the same operations in
+    the same order, so the same wrench to the bit (odd patch and point counts too, whose
+    spare lanes carry weight 0 or are not added), and the Python law's to rounding; on
+    states near, on and above the bed, tilted and rotating."""
     p = HopperParams(**kw)
     assert p.cutoff == "cubic" and p.bed == "plane"
     m = hm.build_model(p)

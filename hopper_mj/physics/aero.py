@@ -157,6 +157,7 @@ class AeroLaw:
     # Derived in __post_init__; not constructor arguments, not part of repr, ==, hash.
     _k: np.ndarray = field(init=False, repr=False, compare=False)
     _pt: np.ndarray = field(init=False, repr=False, compare=False)
+    _extent: np.ndarray = field(init=False, repr=False, compare=False)
 
     @classmethod
     def from_model(cls, model: mujoco.MjModel) -> AeroLaw | None:
@@ -209,6 +210,8 @@ class AeroLaw:
         # Per-model constants of the hot path (the law itself is :meth:`patch_forces`).
         object.__setattr__(self, "_k", self.mass_kg * self.omega_rad_s * self.patch_weight)
         object.__setattr__(self, "_pt", np.ascontiguousarray(self.patch_pos_m.T))  # (3, n)
+        object.__setattr__(self, "_extent", point_extent(
+            np.zeros((0, 3)) if self.winkler is None else self.winkler.points))
 
 
     def patch_forces(self, xpos: np.ndarray, xmat: np.ndarray, lin_vel: np.ndarray,
@@ -272,7 +275,7 @@ class AeroLaw:
         if self.winkler is None:
             return out
         quat = np.asarray(quat, dtype=float)
-        x_max, y_max, z_lo, z_hi = point_extent(self.winkler.points)
+        x_max, y_max, z_lo, z_hi = self._extent
         zx, zy, zz = quat_z_row(quat).T  # first the extent's bound (point_extent), 1 nm wide
         low = np.minimum(zz * z_lo, zz * z_hi) - np.abs(zx) * x_max - np.abs(zy) * y_max
         near = np.flatnonzero(pos[:, 2] + low < self.bed.height_m + 1e-9)

@@ -10,8 +10,8 @@
 // installed mujoco wheel; hopper_aero_header_version() lets the loader refuse a library
 // built against other headers. The Python law is the reference: the loader checks the two
 // agree on every model before installing this one. RK4 calls mjcb_passive four times per
-// step, so the patches are evaluated in blocks of lanes (the cubic law on a plane four per
-// AVX2 register where the processor has AVX2), and the wrench reaches qfrc_passive through
+// step, so the patches are evaluated in blocks of lanes (the cubic law on a plane, and the
+// bed's points, four per AVX2 register where the processor has AVX2), and the wrench reaches qfrc_passive through
 // the body's dof chain (apply_wrench), not mj_applyFT's dense Jacobians (docs/native.md).
 // Built with -ffp-contract=off, never -ffast-math: the reference is matched to rounding,
 // and vector lanes round as scalars do.
@@ -376,21 +376,23 @@ static int points_bounded(const mjtNum* p, int n_patch) {
 // point. Point j at lever r = R p_j, depth e = plane_z - z_j, moving at v_j, is pushed up by
 // N = w_j k e - w_j c v_jz where e > 0 and N > 0, and held by the horizontal dashpot up to
 // Coulomb's limit: -min(w_j c_t |v_jt|, mu N) v_jt / |v_jt|, v_jt = (v_jx, v_jy).
-static void add_bed_forces(const mjtNum* p, int n_patch, const mjtNum xpos[3],
-                           const mjtNum R[9], const mjtNum v[3], const mjtNum w[3],
-                           mjtNum plane_z, mjtNum force[3], mjtNum torque[3]) {
-  // Skip the points when none can reach the bed (the usual case in flight): every lever's
-  // height is at least low, from the points' extent p[18..21] (aero.point_extent); 1 nm
-  // is far beyond the loop's rounding, so what is skipped would have added nothing.
-  mjtNum low = fmin(R[8] * p[20], R[8] * p[21]) - fabs(R[6]) * p[18] - fabs(R[7]) * p[19];
-  if (plane_z - (xpos[2] + low) < -1e-9) return;
-  int n_point = (int)p[13];
-  mjtNum k = p[14], c = p[15], mu = p[16], ct = p[17];
-  const mjtNum* pts = p + HOPPER_HEADER_SIZE + HOPPER_PATCH_STRIDE * n_patch;
-  for (int j = 0; j < n_point; j++) {
-    const mjtNum* pk = pts + HOPPER_PATCH_STRIDE * j;
+// bed_points_avx2 (four points per lane group) and bed_points_scalar do the same operations
+// per point and add the bearing points in the points' order: the same bits.
+typedef struct {
+  const mjtNum* pts;  // the numeric's point rows (x, y, z, w)
+  int n;              // their count
+  const mjtNum *R, *v, *w;  // body orientation, linear and angular velocity (world)
+  mjtNum plane_z, z0;  // the plane's height and the body origin's (world)
+  mjtNum k, c, mu, ct;  // the bed's spring, dashpot, friction and horizontal dashpot
+} BedIn;
+
+static void bed_points_scalar(const BedIn* in, mjtNum sum[6]) {
+  const mjtNum *R = in->R, *v = in->v, *w = in->w;
+  mjtNum k = in->k, c = in->c, mu = in->mu, ct = in->ct;
+  for (int j = 0; j < in->n; j++) {
+    const mjtNum* pk = in->pts + HOPPER_PATCH_STRIDE * j;
     mjtNum rz = R[6] * pk[0] + R[7] * pk[1] + R[8] * pk[2];
-    mjtNum depth = plane_z - (xpos[2] + rz);
+    mjtNum depth = in->plane_z - (in->z0 + rz);
     if (!(depth > 0)) continue;  // above the bed (the usual case in flight)
     mjtNum rx = R[0] * pk[0] + R[1] * pk[1] + R[2] * pk[2];
     mjtNum ry = R[3] * pk[0] + R[4] * pk[1] + R[5] * pk[2];
@@ -402,11 +404,87 @@ static void add_bed_forces(const mjtNum* p, int n_patch, const mjtNum xpos[3],
     mjtNum slip = sqrt(vx * vx + vy * vy), drag = pk[3] * ct, limit = mu * normal;
     mjtNum hold = -(drag * slip > limit ? limit / slip : drag);
     mjtNum f0 = hold * vx, f1 = hold * vy, f2 = normal;
-    force[0] += f0, force[1] += f1, force[2] += f2;
-    torque[0] += ry * f2 - rz * f1;
-    torque[1] += rz * f0 - rx * f2;
-    torque[2] += rx * f1 - ry * f0;
+    sum[0] += f0, sum[1] += f1, sum[2] += f2;
+    sum[3] += ry * f2 - rz * f1;
+    sum[4] += rz * f0 - rx * f2;
+    sum[5] += rx * f1 - ry * f0;
   }
+}
+
+#ifdef HOPPER_HAVE_AVX2_PATH
+// bed_points_scalar in AVX2 registers, one lane per point of a group of four; the bearing
+// lanes are then added one by one, in the points' order.
+__attribute__((target("avx2"))) static void bed_points_avx2(const BedIn* in, mjtNum sum[6]) {
+  const mjtNum *R = in->R, *v = in->v, *w = in->w;
+  const v4d zero = {0, 0, 0, 0};
+  v4d R0 = zero + R[0], R1 = zero + R[1], R2 = zero + R[2], R3 = zero + R[3];
+  v4d R4 = zero + R[4], R5 = zero + R[5], R6 = zero + R[6], R7 = zero + R[7];
+  v4d R8 = zero + R[8];
+  v4d v0 = zero + v[0], v1 = zero + v[1], v2 = zero + v[2];
+  v4d w0 = zero + w[0], w1 = zero + w[1], w2 = zero + w[2];
+  v4d plane_z = zero + in->plane_z, z0 = zero + in->z0;
+  v4d k = zero + in->k, c = zero + in->c, mu = zero + in->mu;
+  v4d ct = zero + in->ct;
+  mjtNum s0 = sum[0], s1 = sum[1], s2 = sum[2], s3 = sum[3], s4 = sum[4], s5 = sum[5];
+  int n = in->n;
+  for (int j0 = 0; j0 < n; j0 += 4) {
+    const mjtNum* a = in->pts + HOPPER_PATCH_STRIDE * j0;
+    const mjtNum* b = j0 + 1 < n ? a + HOPPER_PATCH_STRIDE : a;
+    const mjtNum* e = j0 + 2 < n ? a + 2 * HOPPER_PATCH_STRIDE : a;
+    const mjtNum* g = j0 + 3 < n ? a + 3 * HOPPER_PATCH_STRIDE : a;
+    v4d x = {a[0], b[0], e[0], g[0]}, y = {a[1], b[1], e[1], g[1]};
+    v4d z = {a[2], b[2], e[2], g[2]}, wt = {a[3], b[3], e[3], g[3]};
+    v4d rz = R6 * x + R7 * y + R8 * z;
+    v4d depth = plane_z - (z0 + rz);
+    v4d rx = R0 * x + R1 * y + R2 * z;
+    v4d ry = R3 * x + R4 * y + R5 * z;
+    v4d vz = v2 + (w0 * ry - w1 * rx);
+    v4d normal = (wt * k) * depth - (wt * c) * vz;
+    v4l bears = (depth > zero) & (normal > zero);
+    if (!(bears[0] | bears[1] | bears[2] | bears[3])) continue;
+    v4d vx = v0 + (w1 * rz - w2 * ry);
+    v4d vy = v1 + (w2 * rx - w0 * rz);
+    v4d slip = __builtin_ia32_sqrtpd256(vx * vx + vy * vy), drag = wt * ct;
+    v4d limit = mu * normal;
+    v4l capped = drag * slip > limit;
+    v4d held = (v4d)((capped & (v4l)(limit / slip)) | (~capped & (v4l)drag));
+    v4d hold = -held;
+    v4d f0 = hold * vx, f1 = hold * vy, f2 = normal;
+    v4d t0 = ry * f2 - rz * f1, t1 = rz * f0 - rx * f2, t2 = rx * f1 - ry * f0;
+    int lanes = n - j0 < 4 ? n - j0 : 4;
+    for (int i = 0; i < lanes; i++) {
+      if (!bears[i]) continue;
+      s0 += f0[i], s1 += f1[i], s2 += f2[i];
+      s3 += t0[i], s4 += t1[i], s5 += t2[i];
+    }
+  }
+  sum[0] = s0, sum[1] = s1, sum[2] = s2, sum[3] = s3, sum[4] = s4, sum[5] = s5;
+}
+#endif
+
+static void add_bed_forces(const mjtNum* p, int n_patch, const mjtNum xpos[3],
+                           const mjtNum R[9], const mjtNum v[3], const mjtNum w[3],
+                           mjtNum plane_z, mjtNum force[3], mjtNum torque[3], int simd) {
+  // Skip the points when none can reach the bed (the usual case in flight): every lever's
+  // height is at least low, from the points' extent p[18..21] (aero.point_extent); 1 nm
+  // is far beyond the loop's rounding, so what is skipped would have added nothing.
+  mjtNum low = fmin(R[8] * p[20], R[8] * p[21]) - fabs(R[6]) * p[18] - fabs(R[7]) * p[19];
+  if (plane_z - (xpos[2] + low) < -1e-9) return;
+  BedIn in = {p + HOPPER_HEADER_SIZE + HOPPER_PATCH_STRIDE * n_patch, (int)p[13], R, v, w,
+              plane_z, xpos[2], p[14], p[15], p[16], p[17]};
+  mjtNum sum[6] = {force[0], force[1], force[2], torque[0], torque[1], torque[2]};
+#ifdef HOPPER_HAVE_AVX2_PATH
+  if (simd && have_avx2()) {
+    bed_points_avx2(&in, sum);
+  } else {
+    bed_points_scalar(&in, sum);
+  }
+#else
+  (void)simd;
+  bed_points_scalar(&in, sum);
+#endif
+  force[0] = sum[0], force[1] = sum[1], force[2] = sum[2];
+  torque[0] = sum[3], torque[1] = sum[4], torque[2] = sum[5];
 }
 
 // Total force and torque (about the platform origin, world frame) of the law now, and the
@@ -451,7 +529,7 @@ static int wrench(const mjModel* m, const mjData* d, mjtNum force[3], mjtNum tor
     plane_sums(&in, out, simd);
     force[0] = out[0], force[1] = out[1], force[2] = out[2];
     torque[0] = out[3], torque[1] = out[4], torque[2] = out[5];
-    if (winkler) add_bed_forces(p, n, xpos, R, v, w, plane_z, force, torque);
+    if (winkler) add_bed_forces(p, n, xpos, R, v, w, plane_z, force, torque, simd);
     return 1;
   }
   int ok = 1;
@@ -498,7 +576,7 @@ static int wrench(const mjModel* m, const mjData* d, mjtNum force[3], mjtNum tor
   }
   force[0] = fx, force[1] = fy, force[2] = fz;
   torque[0] = tx, torque[1] = ty, torque[2] = tz;
-  if (winkler) add_bed_forces(p, n, xpos, R, v, w, plane_z, force, torque);
+  if (winkler) add_bed_forces(p, n, xpos, R, v, w, plane_z, force, torque, simd);
   return ok ? 1 : -1;
 }
 

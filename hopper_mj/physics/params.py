@@ -245,13 +245,12 @@ class HopperParams:
         if self.contact is not None:
             check_choice("contact", self.contact, CONTACTS)
         contact = self.resolved_contact
+        why = "its contact is the bed's law" if contact == "winkler" else (
+            "its contact is set by the timestep")
         for name in ("solref_timeconst_s", "solref_dampratio"):
             if contact != "soft" and getattr(self, name) is not None:
                 raise ValueError(f"{name}={getattr(self, name)!r} applies to contact='soft', "
-                                 f"not contact={contact!r} (its contact is set by the "
-                                 "timestep)" if contact != "winkler" else
-                                 f"{name}={getattr(self, name)!r} applies to contact='soft', "
-                                 "not contact='winkler' (its contact is the bed's law)")
+                                 f"not contact={contact!r} ({why})")
         if contact != "soft" and self.bed != "plane":
             raise ValueError(f"contact={contact!r} needs bed='plane', not "
                              f"bed={self.bed!r}")
