@@ -655,8 +655,9 @@ FROM_CONFIG = "(default: --config's value, else the model's default)"
 
 def _add_simulation_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--config", help="TOML file or shipped name (e.g. poppy_5v5)")
-    p.add_argument("--substrate",
-                   help=f"glass, sandpaper, cornmeal, salt, poppy or millet {FROM_CONFIG}")
+    from hopper_core.paper import SUBSTRATES
+
+    p.add_argument("--substrate", help=f"{', '.join(SUBSTRATES)} {FROM_CONFIG}")
     p.add_argument("--voltage-v", type=float,
                    help=f"motor voltage [V], 3-5.5 (paper's table) {FROM_CONFIG}")
     p.add_argument("--frequency-hz", type=float,
