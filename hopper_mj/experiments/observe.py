@@ -40,21 +40,23 @@ def o2_holds(m: dict[str, Any]) -> bool:
 def measure_3d(t: Trajectory) -> dict[str, Any]:
     """Speed, Gamma and the motor's frequency (a DC motor's mean under load), the gait
     stretches and hops (gait_stretches), how the LED's loop tops change from period to
-    period (top_changes, ``led_`` prefixed, in A), and the tilt amplitude (sqrt 2 x RMS of
-    pitch or roll, after the transient) and largest tilt, in degrees."""
+    period (top_changes, ``led_`` prefixed, in A), the tilt amplitude (sqrt 2 x RMS of
+    pitch or roll, after the transient), largest tilt and the turn (yaw's change after the
+    transient), in degrees."""
     m = t.metrics()
     a, w = t.params.amplitude_m, t.omega_rad_s
     g = gait_stretches(t.tau, np.maximum(t.gap_m, 0.0) / a, w * t.takeoff_s,
                        w * t.touchdown_s)
     led = top_changes(period_tops(t.tau, t.led_pos_m[:, 2] / a))
     late = t.tau > TRANSIENT_TAU
-    roll, pitch, _ = attitude_deg(t.quat[late])
+    roll, pitch, yaw = attitude_deg(t.quat[late])
     return {"speed_cm_s": m["speed_cm_s"], "gamma": m["gamma"],
             "frequency_hz": m["frequency_hz"], **g, **{f"led_{k}": v for k, v in led.items()},
             # the amplitude of a sinusoid of the same RMS
             "tilt_amplitude_deg": float(math.sqrt(2.0) * max(np.sqrt(np.mean(pitch**2)),
                                                              np.sqrt(np.mean(roll**2)))),
-            "max_tilt_deg": float(max(np.abs(pitch).max(), np.abs(roll).max()))}
+            "max_tilt_deg": float(max(np.abs(pitch).max(), np.abs(roll).max())),
+            "yaw_drift_deg": float(yaw[-1] - yaw[0])}
 
 
 def measure_2d(p: HopperParams, duration_s: float) -> dict[str, Any]:

@@ -104,7 +104,9 @@ def _run_specs() -> dict[str, dict[str, Any]]:
     runs["motor_high"] = {"substrate": "poppy", "voltage_v": 5.5,
                           "motor_height_m": default_height + HIGH_MOTOR_RAISE_M}
     runs["motor_offset"] = {"substrate": "poppy", "voltage_v": 5.5,
-                            "motor_offset_m": (MOTOR_OFFSET_M, 0.0)}
+                            "motor_offset_m": (MOTOR_OFFSET_M, 0.0)}  # along the travel (x)
+    runs["motor_offset_across"] = {"substrate": "poppy", "voltage_v": 5.5,
+                                   "motor_offset_m": (0.0, MOTOR_OFFSET_M)}
     return runs
 
 
@@ -263,16 +265,20 @@ def _o9(res: dict) -> Row:
     base = res["poppy_5.5v"]["3d"]
     small, heavy = res["small_platform"]["3d"], res["heavy"]["3d"]
     high, offset = res["motor_high"]["3d"], res["motor_offset"]["3d"]
+    across = res["motor_offset_across"]["3d"]
     tips = small["tilt_amplitude_deg"] > TIP_DEG or small["speed_cm_s"] < 0.5 * base["speed_cm_s"]
     lifts = heavy["apex_median_a"] * res["heavy"]["params"].amplitude_m
     base_lift = base["apex_median_a"] * res["poppy_5.5v"]["params"].amplitude_m
     hardly = lifts < HEAVY_LIFT_FRACTION * base_lift
-    fastest = base["speed_cm_s"] > max(high["speed_cm_s"], offset["speed_cm_s"])
+    fastest = base["speed_cm_s"] > max(high["speed_cm_s"], offset["speed_cm_s"],
+                                       across["speed_cm_s"])
     text = (f"{SMALL_PLATFORM_M * 100:g} cm platform: tilt {small['tilt_amplitude_deg']:.1f} "
             f"deg, {small['speed_cm_s']:.1f} cm/s; {HEAVY_MASS_KG * 1e3:g} g: median hop "
             f"{lifts * 1e3:.3f} mm (default {base_lift * 1e3:.3f} mm); motor +"
             f"{HIGH_MOTOR_RAISE_M * 1e3:g} mm: {high['speed_cm_s']:.1f} cm/s, offset "
-            f"{MOTOR_OFFSET_M * 1e3:g} mm: {offset['speed_cm_s']:.1f} cm/s (centred, low: "
+            f"{MOTOR_OFFSET_M * 1e3:g} mm along the travel: {offset['speed_cm_s']:.1f} cm/s, "
+            f"across it: {across['speed_cm_s']:.1f} cm/s, turning "
+            f"{across['yaw_drift_deg']:.0f} deg (centred, low: "
             f"{base['speed_cm_s']:.1f})")
     h2 = res["heavy"]["2d"]
     base_2d = res["poppy_5.5v"]["2d"]["apex_median_a"] * res["poppy_5.5v"]["params"].amplitude_m
@@ -282,10 +288,11 @@ def _o9(res: dict) -> Row:
     return Row("O9", "platforms too small tip or dig in; a too heavy mechanism hardly lifts "
                "off; motors mounted low and centred are fastest", "Sec. 2",
                "tilt and speed of a small platform; median hop (mm) of a 3x heavier one (A by "
-               "Eq. 1); speed with the motor raised or off-centre",
+               "Eq. 1); speed with the motor raised or off-centre (along or across the "
+               "travel)",
                f"small: tilt > {TIP_DEG:g} deg or speed < half; heavy: hop < "
-               f"{HEAVY_LIFT_FRACTION:g} x the default's; default faster than both motor "
-               "placements; all three", text, text_2d, tips and hardly and fastest,
+               f"{HEAVY_LIFT_FRACTION:g} x the default's; default faster than the three "
+               "other motor placements; all three", text, text_2d, tips and hardly and fastest,
                {"small_tips": tips, "heavy_hardly_lifts": hardly, "centred_fastest": fastest})
 
 
