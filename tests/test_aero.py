@@ -227,3 +227,18 @@ def test_on_a_slope_motion_along_the_grade_feels_drag_and_along_the_normal_sucti
     assert np.allclose(f.sum(axis=1), want, rtol=2e-3, atol=0)
     other = n if direction == "tangent" else t
     assert abs(f.sum(axis=1) @ other) < 1e-5 * np.linalg.norm(want)
+
+
+def test_quaternion_axes_are_mujocos():
+    """quat_z_axis is quat_to_mat's third column to the bit, quat_z_row its third row, and
+    both are MuJoCo's rotation (mju_quat2Mat) to rounding, for random unit quaternions."""
+    rng = np.random.default_rng(5)
+    q = rng.normal(size=(200, 4))
+    q /= np.linalg.norm(q, axis=1)[:, None]
+    mat = aero.quat_to_mat(q)
+    assert np.array_equal(aero.quat_z_axis(q), mat[..., 2])
+    assert np.array_equal(aero.quat_z_row(q), mat[..., 2, :])
+    for qi, mi in zip(q, mat, strict=True):
+        want = np.empty(9)
+        mujoco.mju_quat2Mat(want, qi)
+        np.testing.assert_allclose(mi, want.reshape(3, 3), rtol=0, atol=1e-15)

@@ -81,10 +81,8 @@ def start_data(model: mujoco.MjModel, params: HopperParams, seed: int | None,
 def base_gap_m(bed: BedSurface, half_thickness_m: float, pos: np.ndarray,
                quat: np.ndarray) -> np.ndarray:
     """Height (signed) of the base's bottom-face centre above the bed, for platform poses
-    ``pos`` (n, 3) and ``quat`` (n, 4): the centre is pos - T/2 R e_z, with
-    R e_z = (2(xz + wy), 2(yz - wx), 1 - 2(x^2 + y^2))."""
-    w, x, y, z = np.asarray(quat, dtype=float).T
-    ez = np.stack([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)], -1)
+    ``pos`` (n, 3) and ``quat`` (n, 4): the centre is pos - T/2 R e_z."""
+    ez = aero.quat_z_axis(quat)
     return height_above_bed_m(bed, np.asarray(pos) - half_thickness_m * ez, clip=False)
 
 

@@ -310,6 +310,13 @@ def quat_z_row(quat: np.ndarray) -> np.ndarray:
     return np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1)
 
 
+def quat_z_axis(quat: np.ndarray) -> np.ndarray:
+    """The third columns (n, 3) of the rotation matrices of unit quaternions (n, 4), (w, x,
+    y, z): the frame's z axis in world coordinates (quat_to_mat's [..., 2], the same bits)."""
+    w, x, y, z = np.asarray(quat, dtype=float).T
+    return np.stack([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)], -1)
+
+
 def quat_to_mat(quat: np.ndarray) -> np.ndarray:
     """Rotation matrices (n, 3, 3) of unit quaternions (n, 4), (w, x, y, z)."""
     w, x, y, z = np.asarray(quat, dtype=float).T

@@ -11,8 +11,9 @@
 // built against other headers. The Python law is the reference: the loader checks the two
 // agree on every model before installing this one. RK4 calls mjcb_passive four times per
 // step, so the patches are evaluated in blocks of lanes (the cubic law on a plane, and the
-// bed's points, four per AVX2 register where the processor has AVX2), and the wrench reaches qfrc_passive through
-// the body's dof chain (apply_wrench), not mj_applyFT's dense Jacobians (docs/native.md).
+// bed's points, four per AVX2 register where the processor has AVX2), and the wrench
+// reaches qfrc_passive through the body's dof chain (apply_wrench), not mj_applyFT's dense
+// Jacobians (docs/native.md).
 // Built with -ffp-contract=off, never -ffast-math: the reference is matched to rounding,
 // and vector lanes round as scalars do.
 
