@@ -58,7 +58,6 @@ from trial_common import SOFT_CONTACT, finish, parse_args, step_gait
 
 import hopper_mj
 from hopper_mj.engine.trajectory import TRANSIENT_TAU
-from hopper_mj.experiments.gait_scans import SHEAR_WAVE_SPEEDS_M_S
 from hopper_mj.experiments.observe import o2_holds
 from hopper_mj.physics import bed as hbed
 from hopper_mj.physics import compliance, native
@@ -69,7 +68,10 @@ REST_SETTLE_S = 0.8  # the stopped platform settles (slowest root: 220 1/s at th
 DOF_Z, DOF_PITCH = 2, 4  # the free joint's world z and body-frame y rate
 V_S_M_S = (compliance.SHEAR_WAVE_SPEED_RANGE_M_S[0], compliance.SHEAR_WAVE_SPEED_M_S,
            compliance.SHEAR_WAVE_SPEED_RANGE_M_S[1])  # the rest modes: ends and centre
-CENSUS_V_S_M_S = SHEAR_WAVE_SPEEDS_M_S + (compliance.SHEAR_WAVE_SPEED_RANGE_M_S[1],)
+CENSUS_V_S_M_S = (3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 10.0, compliance.SHEAR_WAVE_SPEED_M_S,
+                  compliance.SHEAR_WAVE_SPEED_RANGE_M_S[1])
+"""The census's V_s, as it ran (a record of the soft-contact model, trial_common): its own,
+not the model's V_s scan (gait_scans), which has moved since."""
 """The census: the V_s scan of docs/validation.md, and the stiff end."""
 IMPEDANCES = (0.9, 0.5, 0.2)  # d = dmin = dmax; at 0.1 the stopped base does not rest on 4
 IMPEDANCE_V_S_M_S = (compliance.SHEAR_WAVE_SPEED_RANGE_M_S[0], compliance.SHEAR_WAVE_SPEED_M_S)
