@@ -203,7 +203,8 @@ def test_the_bed_rate_counts_halls_dashpot_and_the_suction():
     assert no_suction[1] > law.winkler.damping_n_s_m / hm.total_mass_kg(m)
 
 
-@pytest.mark.parametrize("kw", [{}, {"substrate": "cornmeal", "voltage_v": 3.0}])
+@pytest.mark.parametrize("kw", [{}, pytest.param({"substrate": "cornmeal", "voltage_v": 3.0},
+                                                marks=pytest.mark.slow)])  # 23 s: Python law
 def test_at_rest_the_default_timestep_stays_at_rest_and_past_rk4s_limit_it_rocks(
         load_benchmark, kw):
     """benchmarks/rest_rocking.py: at the default timestep the platform resting on the bed
