@@ -2,7 +2,7 @@
   <compiler angle="radian"/>
 
   <option timestep="2.7e-05" impratio="10" gravity="0 0 -9.8" integrator="RK4" cone="elliptic">
-    <flag warmstart="disable"/>
+    <flag constraint="disable" warmstart="disable"/>
   </option>
 
   <size nkey="1"/>

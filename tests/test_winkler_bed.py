@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import hopper_mj
+from hopper_mj.engine.runner import run
 from hopper_mj.physics import aero, callback, native
 from hopper_mj.physics import model as hm
 from hopper_mj.physics.params import HopperParams
@@ -122,6 +123,47 @@ def test_recorded_contact_and_force_are_the_laws():
     f = law.bed_net_force_n(h.position_m[None], h.quat[None], h.velocity_m_s[None],
                             h.angular_velocity_rad_s[None])
     assert h.normal_force_n == f[0, 2]
+
+
+def test_the_recorders_native_bed_force_is_the_python_laws_to_rounding():
+    """A run records the bed's force from the library (the law it steps with): on a
+    recorded run's states it is the Python law's within 1e-14 of the largest force, zero in
+    exactly the same rows, and a run with the Python callback records the Python law's."""
+    t = hopper_mj.simulate(duration_s=0.1, seed=0, sample_hz=20000)
+    m = hm.build_model(t.params)
+    pose = (t.pos_m, t.quat, t.vel_m_s, t.ang_vel_rad_s)
+    want = aero.law_of(m).bed_net_force_n(*pose)
+    got = native.bed_net_force_n(m, *pose)
+    assert (got != 0).any() and ((got != 0) == (want != 0)).all()
+    assert np.abs(got - want).max() <= 1e-14 * np.abs(want).max()
+    assert (t.normal_force_n == got[:, 2]).all()
+    slow = run(t.params, duration_s=0.01, seed=0, sample_hz=20000, native=False)
+    assert (slow.normal_force_n == aero.law_of(m).bed_net_force_n(
+        slow.pos_m, slow.quat, slow.vel_m_s, slow.ang_vel_rad_s)[:, 2]).all()
+    assert native.bed_net_force_n(hm.build_model(HopperParams(contact="soft")), *pose) is None
+
+
+def test_the_winkler_model_has_no_constraint_and_skips_the_stage_with_the_same_bits():
+    """On the Winkler bed no geom pair can collide and nothing else makes a constraint, so
+    the model disables MuJoCo's constraint stage: the same states and sensors as with it."""
+    m = hm.build_model(HopperParams())
+    assert m.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_CONSTRAINT
+    ct, ca = m.geom_contype, m.geom_conaffinity
+    assert not any(ct[i] & ca[j] or ct[j] & ca[i]
+                   for i in range(m.ngeom) for j in range(i + 1, m.ngeom))
+    assert m.neq == m.npair == 0 and not m.jnt_limited.any() and not m.dof_frictionloss.any()
+    runs = []
+    off = int(mujoco.mjtDisableBit.mjDSBL_CONSTRAINT)
+    for flags in (m.opt.disableflags, m.opt.disableflags & ~off):
+        m.opt.disableflags = flags
+        d = mujoco.MjData(m)
+        mujoco.mj_resetDataKeyframe(m, d, 0)
+        with callback.installed(m):
+            mujoco.mj_step(m, d, nstep=3000)
+        runs.append(np.concatenate([d.qpos, d.qvel, d.act, d.sensordata]))
+    assert (runs[0] == runs[1]).all()
+    assert not hm.build_model(HopperParams(contact="soft")).opt.disableflags & (
+        mujoco.mjtDisableBit.mjDSBL_CONSTRAINT)
 
 
 @pytest.mark.parametrize("gap_m, bears", [(-0.5e-9, True), (2e-9, False), (1e-6, False)])

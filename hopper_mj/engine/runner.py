@@ -91,10 +91,12 @@ class Recorder:
         (n, 4) (:func:`hopper_mj.engine.stepper.base_gap_m`)."""
         return engine_stepper.base_gap_m(self.bed, self.half_thickness_m, pos, quat)
 
-    def bed_force_n(self, sensors: np.ndarray) -> np.ndarray | None:
+    def bed_force_n(self, sensors: np.ndarray, native: bool = False) -> np.ndarray | None:
         """The bed's net force on the mechanism per sensor row (n, 3; N, world), None
-        without a bed (:func:`hopper_mj.engine.stepper.bed_force_rows`)."""
-        return engine_stepper.bed_force_rows(self.law, self.sensor, sensors)
+        without a bed (:func:`hopper_mj.engine.stepper.bed_force_rows`; ``native``: the
+        library evaluates it, as it does the law the run steps with)."""
+        return engine_stepper.bed_force_rows(self.law, self.sensor, sensors,
+                                             self.m if native else None)
 
     @staticmethod
     def touching(force: np.ndarray | None, n_rows: int) -> np.ndarray:
@@ -261,6 +263,7 @@ def advance(plans: Sequence[RunPlan], *, nthread: int = 0, native: bool | None =
     done = 0
     bar = _time_bar(total * dt, len(plans)) if progress else None
     with callback.installed(*models, native=native), rollout.Rollout(nthread=nthread) as pool:
+        native_law = callback.active_kind() == "native"  # the recorder's bed force too
         while done <= total:  # one step past the end: the sensors of the final state
             nstep = min(CHUNK_STEPS, total + 1 - done)
             for p in plans:  # each chunk starts where the plan says
@@ -272,7 +275,7 @@ def advance(plans: Sequence[RunPlan], *, nthread: int = 0, native: bool | None =
             for d in datas:
                 warn.update(_warnings(d))
             for p, st, se in zip(plans, states, sensors, strict=True):
-                _absorb(p, st, se, done, dt, warn)
+                _absorb(p, st, se, done, dt, warn, native_law)
             if warn:  # not attributable to one run when several share a thread's data
                 _warned(plans, t0, t0 + nstep * dt, warn)
             done += nstep
@@ -291,11 +294,12 @@ def _time_bar(total_s: float, n_runs: int):
 
 
 def _absorb(p: RunPlan, states: np.ndarray, sensors: np.ndarray, done: int, dt: float,
-            warn: dict[str, int]) -> None:
+            warn: dict[str, int], native_law: bool) -> None:
     """Take one chunk of a plan's rollout (steps done .. done + len - 1): check it, find the
     contact events, record the samples. Sensor row j describes the state at the start of
     step done + j: the chunk's initial state for j = 0, else states[j - 1]. ``warn``: the
-    MuJoCo warnings of the chunk (named if this run stalled)."""
+    MuJoCo warnings of the chunk (named if this run stalled); ``native_law``: the bed's
+    force from the native library (the run steps with it)."""
     begin = np.concatenate([p.state[None, :], states[:-1]])  # the state each row describes
     bad = ~np.isfinite(states).all(axis=1)
     stalled = states[:, 0] - begin[:, 0] <= 0  # rollout stops a diverged run
@@ -309,7 +313,7 @@ def _absorb(p: RunPlan, states: np.ndarray, sensors: np.ndarray, done: int, dt: 
         fast = int(np.argmax(speed > MAX_SPEED_A_OMEGA * aw))
         _diverged(p, float(states[fast, 0]), f"platform speed {speed[fast]:.3g} m/s = "
                   f"{speed[fast] / aw:.3g} A omega, beyond {MAX_SPEED_A_OMEGA:g} A omega")
-    force = p.recorder.bed_force_n(sensors)  # every row's, once: events and samples share it
+    force = p.recorder.bed_force_n(sensors, native_law)  # every row's, once: events and samples
     if hm.CONTACT_SENSOR in p.recorder.sensor:
         _contact_events(p, sensors, force, begin[:, 0])
     k = p.steps_per_sample

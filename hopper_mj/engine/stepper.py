@@ -36,7 +36,7 @@ from hopper_core import paper
 from hopper_core.validate import check_int, check_types, type_hints
 from hopper_mj.engine.trajectory import attitude_rad
 from hopper_mj.errors import SimulationDiverged
-from hopper_mj.physics import aero, callback
+from hopper_mj.physics import aero, callback, native
 from hopper_mj.physics import model as hm
 from hopper_mj.physics.params import HopperParams
 from hopper_mj.physics.surface import BedSurface, height_above_bed_m
@@ -86,16 +86,19 @@ def base_gap_m(bed: BedSurface, half_thickness_m: float, pos: np.ndarray,
     return height_above_bed_m(bed, np.asarray(pos) - half_thickness_m * ez, clip=False)
 
 
-def bed_force_rows(law: aero.AeroLaw | None, sensor: dict[str, slice],
-                   rows: np.ndarray) -> np.ndarray | None:
+def bed_force_rows(law: aero.AeroLaw | None, sensor: dict[str, slice], rows: np.ndarray,
+                   native_model: mujoco.MjModel | None = None) -> np.ndarray | None:
     """The bed's net force on the mechanism (n, 3; N, world) in sensor rows (n,
     nsensordata): the Winkler bed's from the law where the model carries it (MuJoCo's
-    contact is off there), else MuJoCo's contact sensor; None without a bed."""
+    contact is off there), else MuJoCo's contact sensor; None without a bed. Given
+    ``native_model`` (the rows' model, its native law installed), the Winkler bed's force is
+    the library's (:func:`hopper_mj.physics.native.bed_net_force_n`: the Python law's to
+    rounding, 2.6e-16 of the largest force; tests/test_native.py)."""
     if law is not None and law.winkler is not None and law.bed.kind != "none":
-        return law.bed_net_force_n(rows[:, sensor["platform_pos"]],
-                                   rows[:, sensor["platform_quat"]],
-                                   rows[:, sensor["platform_linvel"]],
-                                   rows[:, sensor["platform_angvel"]])
+        pose = (rows[:, sensor["platform_pos"]], rows[:, sensor["platform_quat"]],
+                rows[:, sensor["platform_linvel"]], rows[:, sensor["platform_angvel"]])
+        force = None if native_model is None else native.bed_net_force_n(native_model, *pose)
+        return law.bed_net_force_n(*pose) if force is None else force
     if hm.CONTACT_SENSOR not in sensor:
         return None
     return rows[:, sensor[hm.CONTACT_SENSOR]][:, 1:4]

@@ -630,6 +630,31 @@ void hopper_aero_body_velocity(const mjModel* m, const mjData* d, int body, mjtN
   body_velocity(m, d, body, vel6);
 }
 
+// The Winkler bed's net force (world) on the platform in n recorded states: row i's
+// position pos[3i..], unit quaternion quat[4i..] (w, x, y, z) and velocities lin[3i..],
+// ang[3i..] (world, at the origin), into out[3i..], as AeroLaw.bed_net_force_n does (the
+// rotation as its quat_to_mat). Returns 0, out untouched, for a law with no such bed.
+int hopper_bed_net_force(const mjModel* m, int n, const mjtNum* pos, const mjtNum* quat,
+                         const mjtNum* lin, const mjtNum* ang, mjtNum* out) {
+  int n_patch = 0;
+  const mjtNum* p = law_params(m, &n_patch);
+  if (!p || (int)p[12] != 1) return 0;
+  int bed = (int)p[2];
+  if (bed < 0 || m->geom_type[bed] != mjGEOM_PLANE || (int)p[11] >= 0) return 0;
+  mjtNum plane_z = m->geom_pos[3 * bed + 2];
+  for (int i = 0; i < n; i++) {
+    mjtNum w = quat[4 * i], x = quat[4 * i + 1], y = quat[4 * i + 2], z = quat[4 * i + 3];
+    mjtNum R[9] = {1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
+                   2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
+                   2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)};
+    mjtNum force[3] = {0, 0, 0}, torque[3] = {0, 0, 0};
+    add_bed_forces(p, n_patch, pos + 3 * i, R, lin + 3 * i, ang + 3 * i, plane_z, force,
+                   torque, 1);
+    out[3 * i] = force[0], out[3 * i + 1] = force[1], out[3 * i + 2] = force[2];
+  }
+  return 1;
+}
+
 // Whether the plane path runs in AVX2 registers on this machine.
 int hopper_aero_simd(void) { return have_avx2(); }
 

@@ -167,6 +167,9 @@ def build_spec(params: HopperParams | None = None, *, scene: bool = True,
             bed = add_bed(spec, kind="plane", substrate=p.substrate, mu=p.mu, solref=solref)
             if p.resolved_contact == "winkler":  # the law's force replaces MuJoCo's contact
                 bed.contype = bed.conaffinity = 0
+                # so no constraint is left (no other geom collides, no limit, equality or
+                # friction loss): skipping the empty stage gives the same bits, ~9 % faster
+                opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONSTRAINT)
         else:
             layers = bed_layers(p)
             grid, elev = layers.grid, layers.elevation

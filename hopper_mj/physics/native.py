@@ -143,6 +143,8 @@ def library() -> ctypes.CDLL:
                                               ctypes.c_void_p]
     lib.hopper_aero_qfrc.restype = ctypes.c_int
     lib.hopper_aero_qfrc.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p]
+    lib.hopper_bed_net_force.restype = ctypes.c_int
+    lib.hopper_bed_net_force.argtypes = [ctypes.c_void_p, ctypes.c_int] + [ctypes.c_void_p] * 5
     lib.hopper_suction_in_model.restype = ctypes.c_int
     lib.hopper_suction_in_model.argtypes = [ctypes.c_void_p]
     lib.hopper_suction_slot.restype = ctypes.c_int
@@ -216,6 +218,19 @@ def wrench(model: mujoco.MjModel, data: mujoco.MjData, *, simd: bool = True
     fn = lib.hopper_aero_wrench if simd else lib.hopper_aero_wrench_scalar
     status = fn(model._address, data._address, force.ctypes.data, torque.ctypes.data)
     return status, force, torque
+
+
+def bed_net_force_n(model: mujoco.MjModel, pos: np.ndarray, quat: np.ndarray,
+                    lin_vel: np.ndarray, ang_vel: np.ndarray) -> np.ndarray | None:
+    """The Winkler bed's net force (n, 3; N, world) in recorded states (n, 3 / 4 / 3 / 3),
+    evaluated by the library as :meth:`hopper_mj.physics.aero.AeroLaw.bed_net_force_n`
+    does (the recorder's fast path); None where the model's law has no Winkler bed."""
+    rows = [np.ascontiguousarray(a, dtype=float) for a in (pos, quat, lin_vel, ang_vel)]
+    n = len(rows[0])
+    out = np.zeros((n, 3))
+    status = library().hopper_bed_net_force(model._address, n, *(a.ctypes.data for a in rows),
+                                            out.ctypes.data)
+    return out if status == 1 else None
 
 
 def simd_path() -> bool:
