@@ -144,7 +144,7 @@ def library() -> ctypes.CDLL:
     lib.hopper_aero_qfrc.restype = ctypes.c_int
     lib.hopper_aero_qfrc.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p]
     lib.hopper_bed_net_force.restype = ctypes.c_int
-    lib.hopper_bed_net_force.argtypes = [ctypes.c_void_p, ctypes.c_int] + [ctypes.c_void_p] * 5
+    lib.hopper_bed_net_force.argtypes = [ctypes.c_void_p, ctypes.c_int, *[ctypes.c_void_p] * 5]
     lib.hopper_suction_in_model.restype = ctypes.c_int
     lib.hopper_suction_in_model.argtypes = [ctypes.c_void_p]
     lib.hopper_suction_slot.restype = ctypes.c_int
