@@ -7,7 +7,9 @@ callback runs 4 times per step), all in this one process and as ratios:
     callback's own cost, without the extra constraint-solver work the suction's forces
     cause), with the Python reference callback; MuJoCo's profiling timers off in every row
     (as hopper_mj steps: hopper_mj.physics.callback.timers_off), and one more bare row with
-    the clock the mujoco bindings install by default, to show what the timers cost;
+    the clock the mujoco bindings install by default, to show what the timers cost, and
+    one with the constraint stage run (the Winkler model has no constraint and skips it:
+    hopper_mj.physics.model, the same bits);
   - like for like: one step from each of the same recorded states through mujoco.rollout
     (no Python between the steps), bare, with the suction's force at the state given as
     qfrc_applied (no callback: what the suction costs the constraint solver, the floor of
@@ -32,6 +34,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import copy
 import random
 import statistics
 import time
@@ -231,15 +234,18 @@ def main() -> None:
           f"{'AVX2 lanes' if native.simd_path() else 'plain C lanes'}")
 
     # --- free runs ----------------------------------------------------------------------
-    rows = {"bare mj_step (no callback)": ("none", args.steps, False),
-            "mj_step + native C callback": ("native", args.steps, False),
-            "mj_step + native, dry (no force)": ("dry", args.steps, False),
-            "mj_step + Python callback": ("python", args.python_steps, False),
-            "bare, MuJoCo's timers on": ("none", args.steps, True)}
+    staged = copy.copy(m)  # the same model with MuJoCo's (empty) constraint stage run
+    staged.opt.disableflags &= ~int(mujoco.mjtDisableBit.mjDSBL_CONSTRAINT)
+    rows = {"bare mj_step (no callback)": ("none", args.steps, False, m),
+            "mj_step + native C callback": ("native", args.steps, False, m),
+            "mj_step + native, dry (no force)": ("dry", args.steps, False, m),
+            "mj_step + Python callback": ("python", args.python_steps, False, m),
+            "bare, constraint stage not skipped": ("none", args.steps, False, staged),
+            "bare, MuJoCo's timers on": ("none", args.steps, True, m)}
     samples: dict[str, list[float]] = {k: [] for k in rows}
     for _ in range(args.repeats):  # interleaved, so load changes hit every row alike
-        for name, (kind, n, clock) in rows.items():
-            samples[name].append(time_steps(m, n, kind, clock=clock) / n)
+        for name, (kind, n, clock, model) in rows.items():
+            samples[name].append(time_steps(model, n, kind, clock=clock) / n)
     med = {k: statistics.median(v) for k, v in samples.items()}
     low = {k: min(v) for k, v in samples.items()}
     bare = "bare mj_step (no callback)"

@@ -136,8 +136,8 @@ int hopper_bench_grid_wrench(const mjModel* m, const mjData* d, mjtNum out[6]) {
 }
 
 // The Winkler bed's points at the state in d: -2 without the bed, -1 when add_bed_forces
-// skips them all by their extent (the usual case in flight), else how many bear (depth > 0
-// and a pushing normal force), by add_bed_forces' own tests.
+// skips them all by their extent (the usual case in flight), else how many bear: the
+// points whose own evaluation by bed_points_scalar pushes (the law's tests, point by point).
 int hopper_bench_bed_points(const mjModel* m, const mjData* d) {
   int n = 0;
   const mjtNum* p = law_params(m, &n);
@@ -145,19 +145,16 @@ int hopper_bench_bed_points(const mjModel* m, const mjData* d) {
   mjtNum vel6[6];
   int body = (int)p[1];
   body_velocity(m, d, body, vel6);
-  const mjtNum *R = d->xmat + 9 * body, *xpos = d->xpos + 3 * body, *w = vel6, *v = vel6 + 3;
+  const mjtNum *R = d->xmat + 9 * body, *xpos = d->xpos + 3 * body;
   mjtNum plane_z = m->geom_pos[3 * (int)p[2] + 2];
-  mjtNum low = fmin(R[8] * p[20], R[8] * p[21]) - fabs(R[6]) * p[18] - fabs(R[7]) * p[19];
-  if (plane_z - (xpos[2] + low) < -1e-9) return -1;
-  const mjtNum* pts = p + HOPPER_HEADER_SIZE + HOPPER_PATCH_STRIDE * n;
-  int bearing = 0;
-  for (int j = 0; j < (int)p[13]; j++) {
-    const mjtNum* pk = pts + HOPPER_PATCH_STRIDE * j;
-    mjtNum rx = R[0] * pk[0] + R[1] * pk[1] + R[2] * pk[2];
-    mjtNum ry = R[3] * pk[0] + R[4] * pk[1] + R[5] * pk[2];
-    mjtNum rz = R[6] * pk[0] + R[7] * pk[1] + R[8] * pk[2];
-    mjtNum depth = plane_z - (xpos[2] + rz), vz = v[2] + (w[0] * ry - w[1] * rx);
-    bearing += depth > 0 && (pk[3] * p[14]) * depth - (pk[3] * p[15]) * vz > 0;
+  if (bed_out_of_reach(p, R, xpos[2], plane_z)) return -1;
+  BedIn one = bed_input(p, n, xpos, R, vel6 + 3, vel6, plane_z);
+  int n_point = one.n, bearing = 0;
+  one.n = 1;
+  for (int j = 0; j < n_point; j++, one.pts += HOPPER_PATCH_STRIDE) {
+    mjtNum sum[6] = {0, 0, 0, 0, 0, 0};
+    bed_points_scalar(&one, sum);
+    bearing += sum[2] > 0;
   }
   return bearing;
 }

@@ -59,7 +59,9 @@ class Recorder:
     is recomputed in Python except the base-centre gap (one vectorised rotation and the
     one height function, :func:`hopper_mj.physics.bed.height_above_bed_m`) and, on the
     Winkler bed (whose force MuJoCo's contact sensor does not see), the bed's force from
-    the recorded pose and velocity (:meth:`hopper_mj.physics.aero.AeroLaw.bed_net_force_n`).
+    the recorded pose and velocity (:meth:`hopper_mj.physics.aero.AeroLaw.bed_net_force_n`,
+    or its C twin :func:`hopper_mj.physics.native.bed_net_force_n` when the run steps with
+    the native law).
     """
 
     def __init__(self, model: mujoco.MjModel, params: HopperParams, n_samples: int):

@@ -320,9 +320,10 @@ def quat_z_axis(quat: np.ndarray) -> np.ndarray:
 def quat_to_mat(quat: np.ndarray) -> np.ndarray:
     """Rotation matrices (n, 3, 3) of unit quaternions (n, 4), (w, x, y, z)."""
     w, x, y, z = np.asarray(quat, dtype=float).T
+    ez = quat_z_axis(quat)  # the third column; the third row is quat_z_row
     return np.stack([
-        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
-        np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
+        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), ez[..., 0]], -1),
+        np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), ez[..., 1]], -1),
         quat_z_row(quat),
     ], -2)
 

@@ -463,16 +463,29 @@ __attribute__((target("avx2"))) static void bed_points_avx2(const BedIn* in, mjt
 }
 #endif
 
+// Whether no point can reach the bed (the usual case in flight): every lever's height is
+// at least low, from the points' extent p[18..21] (aero.point_extent); 1 nm is far beyond
+// the loop's rounding, so what is skipped would have added nothing.
+static inline int bed_out_of_reach(const mjtNum* p, const mjtNum R[9], mjtNum z0,
+                                   mjtNum plane_z) {
+  mjtNum low = fmin(R[8] * p[20], R[8] * p[21]) - fabs(R[6]) * p[18] - fabs(R[7]) * p[19];
+  return plane_z - (z0 + low) < -1e-9;
+}
+
+// The points' input: the numeric p (n_patch patches) and the body's frame and velocity.
+static inline BedIn bed_input(const mjtNum* p, int n_patch, const mjtNum xpos[3],
+                              const mjtNum R[9], const mjtNum v[3], const mjtNum w[3],
+                              mjtNum plane_z) {
+  BedIn in = {p + HOPPER_HEADER_SIZE + HOPPER_PATCH_STRIDE * n_patch, (int)p[13], R, v, w,
+              plane_z, xpos[2], p[14], p[15], p[16], p[17]};
+  return in;
+}
+
 static void add_bed_forces(const mjtNum* p, int n_patch, const mjtNum xpos[3],
                            const mjtNum R[9], const mjtNum v[3], const mjtNum w[3],
                            mjtNum plane_z, mjtNum force[3], mjtNum torque[3], int simd) {
-  // Skip the points when none can reach the bed (the usual case in flight): every lever's
-  // height is at least low, from the points' extent p[18..21] (aero.point_extent); 1 nm
-  // is far beyond the loop's rounding, so what is skipped would have added nothing.
-  mjtNum low = fmin(R[8] * p[20], R[8] * p[21]) - fabs(R[6]) * p[18] - fabs(R[7]) * p[19];
-  if (plane_z - (xpos[2] + low) < -1e-9) return;
-  BedIn in = {p + HOPPER_HEADER_SIZE + HOPPER_PATCH_STRIDE * n_patch, (int)p[13], R, v, w,
-              plane_z, xpos[2], p[14], p[15], p[16], p[17]};
+  if (bed_out_of_reach(p, R, xpos[2], plane_z)) return;
+  BedIn in = bed_input(p, n_patch, xpos, R, v, w, plane_z);
   mjtNum sum[6] = {force[0], force[1], force[2], torque[0], torque[1], torque[2]};
 #ifdef HOPPER_HAVE_AVX2_PATH
   if (simd && have_avx2()) {
