@@ -455,7 +455,12 @@ def simulate(*, duration_s: float = DEFAULT_DURATION_S, seed: int | None = 0,
 
 
 def build_model(**params: Any) -> mujoco.MjModel:
-    """The compiled MjModel of ``HopperParams(**params)`` (same keywords as simulate)."""
+    """The compiled MjModel of ``HopperParams(**params)`` (same keywords as simulate).
+
+    Its suction, and on the granular plane beds the bed itself (the Winkler bed), are the
+    passive callback's: step it inside ``hopper_mj.physics.callback.installed(model)`` (or
+    through :class:`hopper_mj.Hopper` / :func:`simulate`). A plain ``mujoco.mj_step``
+    outside it has no suction and, there, no bed: the platform falls through the plane."""
     fields, _ = split_kwargs(params)
     return hm.build_model(HopperParams(**fields))
 
