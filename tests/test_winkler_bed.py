@@ -141,6 +141,8 @@ def test_the_recorders_native_bed_force_is_the_python_laws_to_rounding():
     assert (slow.normal_force_n == aero.law_of(m).bed_net_force_n(
         slow.pos_m, slow.quat, slow.vel_m_s, slow.ang_vel_rad_s)[:, 2]).all()
     assert native.bed_net_force_n(hm.build_model(HopperParams(contact="soft")), *pose) is None
+    with pytest.raises(ValueError, match=r"quat has shape \(\d+, 3\); give \(\d+, 4\)"):
+        native.bed_net_force_n(m, t.pos_m, t.quat[:, :3], t.vel_m_s, t.ang_vel_rad_s)
 
 
 def test_the_winkler_model_has_no_constraint_and_skips_the_stage_with_the_same_bits():

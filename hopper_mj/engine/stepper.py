@@ -93,7 +93,7 @@ def bed_force_rows(law: aero.AeroLaw | None, sensor: dict[str, slice], rows: np.
     contact is off there), else MuJoCo's contact sensor; None without a bed. Given
     ``native_model`` (the rows' model, its native law installed), the Winkler bed's force is
     the library's (:func:`hopper_mj.physics.native.bed_net_force_n`: the Python law's to
-    rounding, 2.6e-16 of the largest force; tests/test_native.py)."""
+    rounding, within 1e-14 of the largest force; tests/test_winkler_bed.py)."""
     if law is not None and law.winkler is not None and law.bed.kind != "none":
         pose = (rows[:, sensor["platform_pos"]], rows[:, sensor["platform_quat"]],
                 rows[:, sensor["platform_linvel"]], rows[:, sensor["platform_angvel"]])

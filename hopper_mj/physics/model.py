@@ -168,7 +168,7 @@ def build_spec(params: HopperParams | None = None, *, scene: bool = True,
             if p.resolved_contact == "winkler":  # the law's force replaces MuJoCo's contact
                 bed.contype = bed.conaffinity = 0
                 # so no constraint is left (no other geom collides, no limit, equality or
-                # friction loss): skipping the empty stage gives the same bits, ~9 % faster
+                # friction loss): skipping the empty stage gives the same bits (bench_step.py)
                 opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONSTRAINT)
         else:
             layers = bed_layers(p)

@@ -227,6 +227,10 @@ def bed_net_force_n(model: mujoco.MjModel, pos: np.ndarray, quat: np.ndarray,
     does (the recorder's fast path); None where the model's law has no Winkler bed."""
     rows = [np.ascontiguousarray(a, dtype=float) for a in (pos, quat, lin_vel, ang_vel)]
     n = len(rows[0])
+    names = ("pos", "quat", "lin_vel", "ang_vel")
+    for name, a, width in zip(names, rows, (3, 4, 3, 3), strict=True):
+        if a.shape != (n, width):  # the C code reads n rows of each
+            raise ValueError(f"{name} has shape {a.shape}; give ({n}, {width}) for {n} states")
     out = np.zeros((n, 3))
     status = library().hopper_bed_net_force(model._address, n, *(a.ctypes.data for a in rows),
                                             out.ctypes.data)
