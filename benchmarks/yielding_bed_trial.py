@@ -43,6 +43,9 @@ a = L W / n^2:
 The grains' inertia (rho v^2 ~ 150 Pa at the 0.5 m/s landings, against q_u ~ 800 Pa under an
 edge) and the air in the dents are left out. Free joint, seed 0, the suction by the engine
 plugin "hopper.suction". The gait is measured as the other trials do (events from contact).
+The last table moves the motor along the travel (docs/validation.md's O9 scan) at the
+model's alpha_x 0, with and without the yield: does a yielding edge make the centred motor
+the fastest, as the paper finds?
 """
 
 from __future__ import annotations
@@ -218,13 +221,15 @@ class YieldingBed:
 
 
 def yielding_hopper(substrate: str, voltage_v: float, v_s: float, seed: int | None = 0, *,
-                    alpha_x: float = ALPHA_X_TUNED, **law: Any
+                    alpha_x: float = ALPHA_X_TUNED,
+                    motor_offset_m: tuple[float, float] = (0.0, 0.0), **law: Any
                     ) -> tuple[hopper_mj.Hopper, YieldingBed]:
     """A Hopper whose model carries the suction plugin and no MuJoCo bed contact, and the
     force law (``law``: YieldingBed's keywords) that takes its place."""
     native.load_plugin()
     p = HopperParams(substrate=substrate, voltage_v=voltage_v, bed_shear_wave_speed_m_s=v_s,
-                     alpha_x=alpha_x, contact="soft")  # its contact switched off below
+                     alpha_x=alpha_x, motor_offset_m=motor_offset_m,
+                     contact="soft")  # its contact switched off below
     model = hbed.compile_spec(hm.build_spec(p, suction_plugin=True))
     bed = model.geom("bed").id
     model.geom_contype[bed] = model.geom_conaffinity[bed] = 0
@@ -234,9 +239,10 @@ def yielding_hopper(substrate: str, voltage_v: float, v_s: float, seed: int | No
 
 def run_case(substrate: str, voltage_v: float, v_s: float, *, duration_s: float,
              seed: int = 0, timestep_s: float | None = None, alpha_x: float = ALPHA_X_TUNED,
-             **law: Any) -> dict[str, Any]:
+             motor_offset_m: tuple[float, float] = (0.0, 0.0), **law: Any) -> dict[str, Any]:
     """One 3D run on the force law: the gait, the bed's dents and the flat share."""
-    hop, bed = yielding_hopper(substrate, voltage_v, v_s, seed, alpha_x=alpha_x, **law)
+    hop, bed = yielding_hopper(substrate, voltage_v, v_s, seed, alpha_x=alpha_x,
+                               motor_offset_m=motor_offset_m, **law)
     m, d, p = hop.model, hop.data, hop.params
     if timestep_s is not None:
         m.opt.timestep = timestep_s
@@ -262,7 +268,7 @@ def run_case(substrate: str, voltage_v: float, v_s: float, *, duration_s: float,
     _, pitch, _ = attitude_rad(pose[:, 3:])
     late = tau > TRANSIENT_TAU
     return {"substrate": substrate, "voltage_v": voltage_v, "v_s": v_s, "seed": seed,
-            "alpha_x": alpha_x,
+            "alpha_x": alpha_x, "motor_offset_m": motor_offset_m,
             "phi": law.get("friction_angle_deg", FRICTION_ANGLE_DEG),
             "n": law.get("points_per_side", POINTS_PER_SIDE),
             "v_eps": law.get("friction_speed_m_s", FRICTION_SPEED_M_S),
@@ -297,7 +303,10 @@ HEAD = ("| bed | V | seed | V_s (m/s) | phi (deg) | n | v_eps (cm/s) | dt (s) | 
 
 TITLES = ("The law across the bed's stiffness, 5.5 V",
           "Its parts, at the default bed (V_s 12.6 m/s), 5.5 V",
-          "3 V, cornmeal and the other seeds, at the default bed")
+          "3 V, cornmeal and the other seeds, at the default bed",
+          "The motor off-centre along the travel (O9), alpha_x 0, at the default bed")
+PLACEMENT_TABLE = 3
+OFFSETS_ALONG_M = (0.0, -10e-3, -5e-3, 5e-3, 10e-3)  # docs/validation.md's O9 scan
 O1_SPEED_CM_S = 30.0  # the paper's speed on poppy seeds at 5.5 V (O1)
 STIFF_TIMECONST_S = 2.5e-5  # issue 12's stability target: flat down to this bed time constant
 
@@ -318,6 +327,9 @@ def cases() -> list[tuple[int, str, float, float, int, dict[str, Any]]]:
     out += [(2, "cornmeal", 5.5, centre, 0, {})]
     out += [(2, "poppy", 5.5, v, seed, {}) for v in (centre, hi) for seed in (1, 2)]
     out += [(2, "poppy", 5.5, stiffest_v_s(), seed, {}) for seed in (0, 1, 2)]
+    out += [(PLACEMENT_TABLE, "poppy", 5.5, centre, 0,
+             {"alpha_x": 0.0, "motor_offset_m": (x, 0.0), "friction_angle_deg": phi})
+            for x in OFFSETS_ALONG_M for phi in (None, FRICTION_ANGLE_DEG)]
     return out
 
 
@@ -356,8 +368,22 @@ def markdown(tables: list[list[dict[str, Any]]], fits: list[dict[str, Any]],
            "contact / flat: shares of the steps after the transient with any / all points "
            "bearing; deepest dent: the bed surface's largest plastic depth at the end. O2: "
            "its criterion on the run (a one-period run of >= 10 periods within 2 A).\n"]
-    for title, rows in zip(TITLES, tables, strict=True):
+    for title, rows in zip(TITLES[:PLACEMENT_TABLE], tables[:PLACEMENT_TABLE], strict=True):
         out += [f"## {title}\n", HEAD, *(_run_row(r) for r in rows), ""]
+    out += [f"## {TITLES[PLACEMENT_TABLE]}\n", "Poppy seeds at 5.5 V, the motor moved along "
+            "the travel, with and without the yield; the speed's ratio to the centred motor's "
+            "at the same phi.\n", "| motor offset (mm) | phi (deg) | speed (cm/s) | / centred | "
+            "tilt (deg) | hops per period | one-period run (periods) | deepest dent (A) |",
+            "|---" * 8 + "|"]
+    rows = tables[PLACEMENT_TABLE]
+    centred = {r["phi"]: r["speed_cm_s"] for r in rows if r["motor_offset_m"][0] == 0.0}
+    for r in rows:
+        phi = "none" if r["phi"] is None else f"{r['phi']:g}"
+        out.append(f"| {1e3 * r['motor_offset_m'][0]:+g} | {phi} | {r['speed_cm_s']:.1f} | "
+                   f"{r['speed_cm_s'] / centred[r['phi']]:.2f} | {r['tilt_deg']:.2f} | "
+                   f"{r['hops_per_period']:.2f} | {r['period1_periods']} | "
+                   f"{r['dent_max_a']:.3f} |")
+    out.append("")
     out += ["## alpha_x for O1 on the law\n",
             f"Poppy seeds at 5.5 V, the default bed: the speed at alpha_x = {ALPHA_X_TUNED:g} "
             "(the model's, fitted on MuJoCo's contact; first table), at 0, and at the secant's "

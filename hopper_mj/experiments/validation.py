@@ -22,7 +22,7 @@ from typing import Any
 
 from hopper_core import estimates, paper
 from hopper_core.metrics import VISIBLE_HOP_A
-from hopper_mj.experiments import gait_scans
+from hopper_mj.experiments import design_scans, gait_scans
 from hopper_mj.experiments.crosscheck.mapping import reduced_params_for
 from hopper_mj.experiments.observe import (
     BED_HEIGHT_A,
@@ -58,6 +58,8 @@ COMMAND = "hopper-mj validate"
 # alpha_x is fitted (the only fitted number): the scorecard is also run across the fit's
 # range, from the Winkler bed's bound 0 (the default) to the fit on MuJoCo's soft contact.
 ALPHA_X_SENSITIVITY = (0.011, 0.022)
+DESIGN_FIELDS = ("substrate", "voltage_v", "motor_offset_m", "motor_height_m",
+                 "base_holes_per_side", "base_hole_diameter_m")  # in the sidecar's scan runs
 
 
 @dataclass(frozen=True)
@@ -224,8 +226,9 @@ def _o7(res: dict) -> Row:
     def fmt(m: dict[str, Any]) -> str:
         return f"median {m['apex_median_a']:.2f} A, CV {m['apex_cv']:.2f}"
 
-    def fmt_3d(n: str) -> str:
-        return f"{n}: {fmt(res[n]['3d'])} (alpha_z {res[n]['params'].resolved_alpha_z:.3g})"
+    def fmt_3d(n: str) -> str:  # with the largest tilt: a platform that flips says so
+        return (f"{n}: {fmt(res[n]['3d'])} (alpha_z {res[n]['params'].resolved_alpha_z:.3g}, "
+                f"largest tilt {res[n]['3d']['max_tilt_deg']:.0f} deg)")
 
     highest = max(res[n]["3d"]["apex_median_a"] for n in beds)
     widest = max(res[n]["3d"]["apex_cv"] for n in beds)
@@ -446,7 +449,9 @@ def markdown(rows: Sequence[Row], *, quick: bool, command: str,
     if scans:
         lines += ["", gait_scans.bed_markdown(scans["bed"]).rstrip(), "",
                   gait_scans.suction_markdown(scans["suction"]).rstrip(), "",
-                  gait_scans.motor_markdown(scans["motor"]).rstrip()]
+                  gait_scans.motor_markdown(scans["motor"]).rstrip(), "",
+                  design_scans.venting_markdown(scans["venting"]).rstrip(), "",
+                  design_scans.placement_markdown(scans["placement"]).rstrip()]
     lines += ["", "## What it does not reproduce", ""]
     missed = [r for r in rows if not r.passed]
     if not missed:
@@ -463,8 +468,9 @@ def write_scorecard(out_dir: str | Path = "docs", *, quick: bool = False, force:
     """Run :func:`scorecard` and write OUT/validation.md and OUT/validation.md.json.
 
     Unless ``quick``, also at the ends of compliance.SHEAR_WAVE_SPEED_RANGE_M_S and at
-    :data:`ALPHA_X_SENSITIVITY`, with the alpha_x fits and the gait scans
-    (:mod:`hopper_mj.experiments.gait_scans`).
+    :data:`ALPHA_X_SENSITIVITY`, with the alpha_x fits, the gait scans
+    (:mod:`hopper_mj.experiments.gait_scans`) and the design scans
+    (:mod:`hopper_mj.experiments.design_scans`).
     """
     out = Path(out_dir)
     path = out / "validation.md"
@@ -476,7 +482,9 @@ def write_scorecard(out_dir: str | Path = "docs", *, quick: bool = False, force:
         fits = alpha_x_fits()
         scans = {"bed": gait_scans.bed_stiffness_scan(progress=progress),
                  "suction": gait_scans.suction_scan(progress=progress),
-                 "motor": gait_scans.motor_scan(progress=progress)}
+                 "motor": gait_scans.motor_scan(progress=progress),
+                 "venting": design_scans.venting_scan(progress=progress),
+                 "placement": design_scans.placement_scan(progress=progress)}
         sens = {v: scorecard(quick=quick, progress=progress,
                              overrides={"bed_shear_wave_speed_m_s": v})
                 for v in compliance.SHEAR_WAVE_SPEED_RANGE_M_S}
@@ -499,11 +507,14 @@ def write_scorecard(out_dir: str | Path = "docs", *, quick: bool = False, force:
                              "shear_wave_speeds_m_s": gait_scans.SHEAR_WAVE_SPEEDS_M_S,
                              "stall_torques_n_m": gait_scans.STALL_TORQUES_N_M,
                              "motor_verdicts_3d": gait_scans.motor_verdicts(scans["motor"]),
+                             "venting_verdicts_3d":
+                                 design_scans.venting_verdicts(scans["venting"]),
                              "runs": {n: {"alpha_z": r["params"].resolved_alpha_z,
                                           "bed_shear_wave_speed_m_s":
                                               r["params"].bed_shear_wave_speed_m_s,
                                           "drive": r["params"].drive,
                                           "stall_torque_n_m": r["params"].stall_torque_n_m,
+                                          **{k: getattr(r["params"], k) for k in DESIGN_FIELDS},
                                           "3d": r["3d"], "2d": r["2d"]}
                                       for sc in scans.values() for n, r in sc.items()}},
                          "sensitivity": {str(v): [dataclasses.asdict(r) for r in rs]
