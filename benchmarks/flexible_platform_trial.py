@@ -1,0 +1,353 @@
+"""A platform that flexes along the travel (issue 12: a trial, not the model)
+
+    .venv/bin/python benchmarks/flexible_platform_trial.py [--duration-s 2] [--out FILE.md]
+
+Does flexure make the centred motor the fastest? The model's foam platform is rigid, and
+in it a motor moved off-centre along the travel is faster than the centred one
+(docs/validation.md, "O9 across the motor's placement"), against the paper's "the fastest
+mechanisms have stiff platforms, and motors mounted low and centered on the platform", where
+it also says "if the platform is too thin, it flexes and this can prevent locomotion if the
+corners vibrate and dig into the medium" (Sec. 2). A centred motor leaves two short
+overhangs of foam; moved 1 cm along the travel it leaves one of 2.5 cm, and a cantilever's
+first frequency goes as 1 / length^2.
+
+The trial splits the foam along the travel into three rigid pieces: a strip under the motor
+as wide as the motor's case (which stiffens the foam it is taped to) and the two overhangs,
+each a rigid wing on a hinge about y at the strip's edge, at the foam's mid-plane. The hinge
+spring matches the wing's first bending frequency as a uniform cantilever of length l,
+f_1 = (1.875^2 / 2 pi) sqrt(E I / (m' l^4)): a rigid bar of the same mass on a hinge
+spring k has f = (1 / 2 pi) sqrt(3 k / (m' l^3)), so k = (1.875^4 / 3) E I / l, with
+I = W t^3 / 12 (Timoshenko, Vibration Problems in Engineering, 4th ed. (1974), Sec. 5.3).
+The hinge's dashpot gives the foam's loss factor eta at the motor's frequency, c = eta k / omega.
+
+E, the foam's Young's modulus, is scanned: a closed-cell foam of relative density
+rho / rho_s = 20.8 / 920 = 0.023 (polyethylene) has E / E_s = phi^2 (rho / rho_s)^2 +
+(1 - phi) rho / rho_s (Gibson & Ashby, Cellular Solids, 2nd ed. (1997), Eq. 5.12), i.e.
+0.5-5 MPa for E_s 0.2-1 GPa and a face share phi 0.6-0.9; expanded polystyrene of the same
+density is quoted at 3-7 MPa. The loss factor of such foams is ~0.1 (the paper's polyethylene;
+polystyrene less). Flexure about x (across the travel) is left out.
+
+The suction and the Winkler bed are the model's own law (hopper_mj.physics.aero.AeroLaw), its
+8 x 8 patches and 8 x 8 points each assigned to the piece it lies under and applied to that
+piece's body, in a Python ``mjcb_passive`` that replaces the model's. The reference, "rigid",
+is the same three pieces welded (no hinges): the same discretisation. The timestep is the
+model's or smaller, so that a wing's explicit bed dashpot and spring stay resolved (the wings
+are light: 60-160 mg). Poppy seeds at 5.5 V, free joint, seed 0, the model's alpha_x (0) and
+bed (V_s 12.6 m/s); the gait is measured as the other trials do (events from contact).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from typing import Any
+
+import mujoco
+import numpy as np
+from trial_common import finish, parse_args, step_gait
+
+from hopper_core.validate import check_real
+from hopper_mj.engine.stepper import base_gap_m
+from hopper_mj.engine.trajectory import attitude_rad
+from hopper_mj.physics import aero, native
+from hopper_mj.physics import bed as hbed
+from hopper_mj.physics import model as hm
+from hopper_mj.physics.params import HopperParams
+from hopper_mj.physics.surface import BedSurface
+
+CANTILEVER_ROOT = 1.875104  # the first root of 1 + cos x cosh x = 0 (clamped-free beam)
+FOAM_MODULI_PA = (1e6, 3e6, 8e6)  # across the range of the docstring
+LOSS_FACTOR = 0.1
+OFFSETS_ALONG_M = (0.0, -10e-3, -5e-3, 5e-3, 10e-3)  # as docs/validation.md's O9 scan
+PATCHES = 8  # suction patches and bed points a side: 5 mm cells, whole cells on each piece
+WINGS = ("wing_rear", "wing_front")
+STABLE_RATE = 1.0  # largest (explicit rate) x dt kept on a wing (RK4's bound is ~2.8)
+RIGID_FREQUENCY_RATIO = 10.0  # an overhang this much stiffer than the motor is fast: welded
+
+
+def hinge_stiffness_n_m_rad(modulus_pa: float, p: HopperParams, length_m: float) -> float:
+    """k = (1.875^4 / 3) E I / l, I = W t^3 / 12: the hinge spring of a rigid wing of length
+    l with the first frequency of the uniform foam cantilever it stands for."""
+    inertia = p.platform_width_m * p.platform_thickness_m**3 / 12.0
+    return CANTILEVER_ROOT**4 / 3.0 * modulus_pa * inertia / length_m
+
+
+def cantilever_frequency_hz(modulus_pa: float, p: HopperParams, length_m: float) -> float:
+    """f_1 = (1.875^2 / 2 pi) sqrt(E I / (m' l^4)) of a uniform foam overhang of length l."""
+    inertia = p.platform_width_m * p.platform_thickness_m**3 / 12.0
+    per_length = p.foam_density_kg_m3 * p.platform_width_m * p.platform_thickness_m
+    return (CANTILEVER_ROOT**2 / (2.0 * math.pi)
+            * math.sqrt(modulus_pa * inertia / (per_length * length_m**4)))
+
+
+class Pieces:
+    """The split platform: its model, the law on each piece, the start state."""
+
+    def __init__(self, p: HopperParams, modulus_pa: float | None, loss_factor: float):
+        self.params = p
+        spec = hm.build_spec(p)
+        start = hbed.compile_spec(spec)
+        key = start.key(hm.KEYFRAME)
+        joint_qpos = {start.joint(j).name: key.qpos[start.jnt_qposadr[j]:
+                                                     start.jnt_qposadr[j] + _nq(start, j)]
+                      for j in range(start.njnt)}
+        joint_qvel = {start.joint(j).name: key.qvel[start.jnt_dofadr[j]:
+                                                     start.jnt_dofadr[j] + _nv(start, j)]
+                      for j in range(start.njnt)}
+        spec.delete(spec.key(hm.KEYFRAME))
+        half_l, half_w, half_t = 0.5 * p.platform_length_m, 0.5 * p.platform_width_m, \
+            0.5 * p.platform_thickness_m
+        strip_x = float(spec.body(hm.MOTOR).pos[0])
+        x_lo, x_hi = strip_x - 0.5 * p.motor_diameter_m, strip_x + 0.5 * p.motor_diameter_m
+        if not (-half_l < x_lo and x_hi < half_l):
+            raise ValueError(f"motor_offset_m {p.motor_offset_m}: the motor's strip "
+                             f"[{x_lo:g}, {x_hi:g}] m must lie inside the base")
+        density = p.platform_mass_kg / (p.platform_length_m * p.platform_width_m
+                                        * p.platform_thickness_m)
+        base = spec.geom(hm.BASE)
+        base.size = [0.5 * (x_hi - x_lo), half_w, half_t]
+        base.pos = [strip_x, 0.0, 0.0]
+        base.mass = density * (x_hi - x_lo) * 2 * half_w * 2 * half_t
+        platform = spec.body(hm.PLATFORM)
+        omega = p.omega_rad_s
+        self.wing_length_m: dict[str, float] = {}
+        self.hinge_k: dict[str, float] = {}
+        for name, root, sign in (("wing_rear", x_lo, -1.0), ("wing_front", x_hi, 1.0)):
+            length = (root + half_l) if sign < 0 else (half_l - root)
+            self.wing_length_m[name] = length
+            wing = platform.add_body(name=name, pos=[root, 0.0, 0.0])
+            stiff = (modulus_pa is None or cantilever_frequency_hz(modulus_pa, p, length)
+                     > RIGID_FREQUENCY_RATIO * p.resolved_frequency_hz)
+            if not stiff:
+                k = hinge_stiffness_n_m_rad(modulus_pa, p, length)
+                self.hinge_k[name] = k
+                wing.add_joint(name=name, type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 1, 0],
+                               stiffness=k, damping=loss_factor * k / omega)
+            wing.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_BOX,
+                          size=[0.5 * length, half_w, half_t],
+                          pos=[sign * 0.5 * length, 0.0, 0.0],
+                          mass=density * length * 2 * half_w * 2 * half_t,
+                          contype=0, conaffinity=0, material="foam")
+        self.model = hbed.compile_spec(spec)
+        m = self.model
+        self.data = mujoco.MjData(m)
+        for j in range(m.njnt):
+            name = m.joint(j).name
+            if name in joint_qpos:
+                a, v = m.jnt_qposadr[j], m.jnt_dofadr[j]
+                self.data.qpos[a:a + _nq(m, j)] = joint_qpos[name]
+                self.data.qvel[v:v + _nv(m, j)] = joint_qvel[name]
+        self.data.act[:] = key.act
+        self.data.ctrl[:] = key.ctrl
+        self.laws = self._split(aero.AeroLaw.from_model(m), x_lo, x_hi)
+        self.numerics = self._numerics(x_lo, x_hi)
+        nid = m.numeric(aero.NUMERIC_NAME).id
+        self._slot = slice(int(m.numeric_adr[nid]), int(m.numeric_adr[nid] + m.numeric_size[nid]))
+
+    def _split(self, law: aero.AeroLaw | None, x_lo: float, x_hi: float
+               ) -> list[aero.AeroLaw]:
+        """The model's law cut into one per piece, positions in each piece's body frame."""
+        if law is None or law.winkler is None:
+            raise ValueError("the trial needs the Winkler bed (a granular plane bed)")
+        m = self.model
+        out = []
+        for name in (hm.PLATFORM, *WINGS):
+            body = m.body(name).id
+            shift = np.zeros(3) if name == hm.PLATFORM else np.array([x_lo if name ==
+                                                                      "wing_rear" else x_hi,
+                                                                      0.0, 0.0])
+            pk = _owned(law.patch_pos_m[:, 0], body, m, x_lo, x_hi)
+            pts = _owned(law.winkler.points[:, 0], body, m, x_lo, x_hi)
+            points = law.winkler.points[pts].copy()
+            points[:, :3] -= shift
+            out.append(dataclasses.replace(
+                law, body_id=body, patch_pos_m=law.patch_pos_m[pk] - shift,
+                patch_weight=law.patch_weight[pk],
+                winkler=dataclasses.replace(law.winkler, points=points)))
+        return out
+
+    def _numerics(self, x_lo: float, x_hi: float) -> list[np.ndarray]:
+        """Per piece, the model's ``hopper_aero`` numeric with the piece's body, positions
+        in its frame and the other pieces' patches and points weighed 0: the model's own C
+        law (native.wrench) then gives the piece's share (tests/test_flexible_platform_trial.py
+        checks it against the Python law of :meth:`_split`)."""
+        m = self.model
+        nid = m.numeric(aero.NUMERIC_NAME).id
+        base = np.array(m.numeric_data[m.numeric_adr[nid]:m.numeric_adr[nid]
+                                       + m.numeric_size[nid]])
+        n_patch, n_point = int(base[3]), int(base[13])
+        rows = base[aero.HEADER_SIZE:].reshape(n_patch + n_point, aero.PATCH_STRIDE)
+        out = []
+        for law in self.laws:
+            body = law.body_id
+            shift = np.zeros(3) if body == m.body(hm.PLATFORM).id else \
+                np.array([x_lo if body == m.body("wing_rear").id else x_hi, 0.0, 0.0])
+            mine = _owned(rows[:, 0], body, m, x_lo, x_hi)
+            r = rows.copy()
+            r[:, :3] -= shift
+            r[~mine, 3] = 0.0
+            data = base.copy()
+            data[1] = body
+            data[18:22] = aero.point_extent(r[n_patch:])
+            data[aero.HEADER_SIZE:] = r.ravel()
+            out.append(data)
+        return out
+
+    def __call__(self, m: mujoco.MjModel, d: mujoco.MjData) -> None:
+        """The model's C law on each piece in turn: its suction on the piece's patches and
+        its bed on the piece's points, applied to the piece's body."""
+        for law, numeric in zip(self.laws, self.numerics, strict=True):
+            m.numeric_data[self._slot] = numeric
+            status, f, t = native.wrench(m, d)
+            if status < 0:
+                raise RuntimeError("the native law found a bed it cannot read")
+            mujoco.mj_applyFT(m, d, f, t, d.xpos[law.body_id], law.body_id, d.qfrc_passive)
+
+    def touching(self) -> bool:
+        """Whether any point of any piece is below the bed (positions of the last step)."""
+        d = self.data
+        for law in self.laws:
+            assert law.winkler is not None
+            z = d.xpos[law.body_id, 2] + law.winkler.points[:, :3] @ d.xmat[law.body_id, 6:9]
+            if (z < law.bed.height_m).any():
+                return True
+        return False
+
+    def stable_timestep_s(self) -> float:
+        """The model's timestep, or less so that each wing's explicit rates times dt stay
+        below STABLE_RATE: its bed dashpot and hinge damping over its inertia about the
+        hinge, and its bed spring's and hinge spring's frequency."""
+        m, dt = self.model, self.model.opt.timestep
+        for law in self.laws[1:]:
+            assert law.winkler is not None
+            if m.body_jntadr[law.body_id] < 0:
+                continue  # welded: the platform's timestep holds
+            wb = law.winkler
+            lever2 = (wb.points[:, 0] ** 2) @ wb.points[:, 3]  # sum w_j x_j^2 (hinge frame)
+            b = law.body_id  # about the hinge: a bar about its end (the thickness's share left
+            inertia = m.body_mass[b] * (2.0 * abs(m.body_ipos[b, 0])) ** 2 / 3.0  # out: safer)
+            jid = m.body_jntadr[b]
+            k_h, c_h = m.jnt_stiffness[jid], m.dof_damping[m.jnt_dofadr[jid]]
+            rate = (wb.damping_n_s_m * lever2 + c_h) / inertia
+            freq = math.sqrt((wb.stiffness_n_m * lever2 + k_h) / inertia)
+            dt = min(dt, STABLE_RATE / rate, STABLE_RATE / freq)
+        return float(dt)
+
+
+def _owned(x_m: np.ndarray, body: int, m: mujoco.MjModel, x_lo: float, x_hi: float
+           ) -> np.ndarray:
+    """Which of the positions x (platform frame) lie under piece ``body``."""
+    if body == m.body("wing_rear").id:
+        return x_m < x_lo
+    if body == m.body("wing_front").id:
+        return x_m > x_hi
+    return (x_m >= x_lo) & (x_m <= x_hi)
+
+
+def _nq(m: mujoco.MjModel, j: int) -> int:
+    return {0: 7, 1: 4, 2: 1, 3: 1}[int(m.jnt_type[j])]
+
+
+def _nv(m: mujoco.MjModel, j: int) -> int:
+    return {0: 6, 1: 3, 2: 1, 3: 1}[int(m.jnt_type[j])]
+
+
+def run_case(offset_m: float, modulus_pa: float | None, *, duration_s: float,
+             loss_factor: float = LOSS_FACTOR) -> dict[str, Any]:
+    """One run: the gait, the wings' flexure (RMS hinge angle, deg) and the timestep."""
+    check_real("loss_factor", loss_factor, lo=0.0, hi=1.0)
+    p = HopperParams(substrate="poppy", voltage_v=5.5, motor_offset_m=(offset_m, 0.0),
+                     aero_patches=PATCHES, winkler_points=PATCHES)
+    pieces = Pieces(p, modulus_pa, loss_factor)
+    m, d = pieces.model, pieces.data
+    m.opt.timestep = pieces.stable_timestep_s()
+    n = int(round(duration_s / m.opt.timestep))
+    t, pose = np.empty(n), np.empty((n, 7))
+    contact = np.empty(n, dtype=bool)
+    hinges = [int(m.jnt_qposadr[m.body_jntadr[m.body(w).id]]) if m.body_jntadr[m.body(w).id]
+              >= 0 else -1 for w in WINGS]
+    bend = np.zeros((n, 2))
+    mujoco.set_mjcb_passive(pieces)
+    try:
+        for i in range(n):
+            mujoco.mj_step(m, d)
+            if not np.isfinite(d.qpos).all():
+                raise RuntimeError(f"offset {offset_m:g} m, E {modulus_pa}: the state went "
+                                   f"non-finite at t = {d.time:.4f} s; lower the timestep")
+            mujoco.mj_kinematics(m, d)
+            t[i], pose[i] = d.time, d.qpos[:7]
+            contact[i] = pieces.touching()
+            for k, adr in enumerate(hinges):
+                if adr >= 0:
+                    bend[i, k] = d.qpos[adr]
+    finally:
+        mujoco.set_mjcb_passive(None)
+    omega, a = p.omega_rad_s, p.amplitude_m
+    tau = omega * t
+    gap = base_gap_m(BedSurface.from_model(m), 0.5 * p.platform_thickness_m, pose[:, :3],
+                     pose[:, 3:])
+    _, pitch, _ = attitude_rad(pose[:, 3:])
+    late = tau > 10 * 2 * math.pi
+    rms = np.degrees(np.sqrt(np.mean(bend[late] ** 2, axis=0)))
+    freq = {w: (cantilever_frequency_hz(modulus_pa, p, pieces.wing_length_m[w])
+                if modulus_pa is not None else math.inf) for w in WINGS}
+    return {"offset_m": offset_m, "modulus_pa": modulus_pa, "dt": m.opt.timestep,
+            "rear_m": pieces.wing_length_m["wing_rear"],
+            "front_m": pieces.wing_length_m["wing_front"],
+            "f_rear_hz": freq["wing_rear"], "f_front_hz": freq["wing_front"],
+            "motor_hz": p.resolved_frequency_hz,
+            "bend_rear_deg": float(rms[0]), "bend_front_deg": float(rms[1]),
+            **step_gait(tau, gap / a, pose[:, 0], pitch, contact, omega)}
+
+
+def markdown(rows: list[dict[str, Any]], duration_s: float, command: str) -> str:
+    out = [f"# A platform that flexes along the travel: a trial\n\nGenerated by `{command}` "
+           "(method in its docstring); the reading is in docs/validation_reading.md.\n",
+           f"{duration_s:g} s runs, poppy seeds at 5.5 V, free joint, loss factor "
+           f"{LOSS_FACTOR:g}. Per run: the motor's offset along the travel (mm), the foam's "
+           "Young's modulus E (rigid: the pieces welded), the rear and front overhangs (mm) "
+           "and their first bending frequencies (Hz) against the motor's, the RMS bend of "
+           "each hinge (deg), timestep, speed (cm/s) and its ratio to the centred motor's at "
+           "the same E, hops per period, the longest one-period run, tilt amplitude (deg).\n",
+           "| offset (mm) | E (MPa) | overhangs (mm) | f_1 rear / front (Hz) | motor (Hz) | "
+           "bend rear / front (deg) | dt (s) | speed (cm/s) | / centred | hops per period | "
+           "one-period run | tilt (deg) |", "|---" * 12 + "|"]
+    centred = {r["modulus_pa"]: r["speed_cm_s"] for r in rows if r["offset_m"] == 0.0}
+    for r in rows:
+        e = "rigid" if r["modulus_pa"] is None else f"{r['modulus_pa'] / 1e6:g}"
+        f = ("-" if r["modulus_pa"] is None
+             else f"{r['f_rear_hz']:.0f} / {r['f_front_hz']:.0f}")
+        out.append(f"| {1e3 * r['offset_m']:+g} | {e} | {1e3 * r['rear_m']:g} / "
+                   f"{1e3 * r['front_m']:g} | {f} | {r['motor_hz']:.0f} | "
+                   f"{r['bend_rear_deg']:.2f} / {r['bend_front_deg']:.2f} | {r['dt']:.3g} | "
+                   f"{r['speed_cm_s']:.1f} | {r['speed_cm_s'] / centred[r['modulus_pa']]:.2f} "
+                   f"| {r['hops_per_period']:.2f} | {r['period1_periods']} | "
+                   f"{r['tilt_deg']:.2f} |")
+    fastest = {}
+    for e in centred:
+        at = [r for r in rows if r["modulus_pa"] == e]
+        fastest[e] = max(at, key=lambda r: r["speed_cm_s"])["offset_m"]
+    out += ["", "- The fastest offset at each E: " + "; ".join(
+        f"{'rigid' if e is None else f'{e / 1e6:g} MPa'}: {1e3 * x:+g} mm"
+        for e, x in fastest.items()) + ".", ""]
+    return "\n".join(out)
+
+
+def main(argv: list[str] | None = None) -> None:
+    args = parse_args(__doc__, argv)
+    rows = []
+    for e in (None, *FOAM_MODULI_PA):
+        for x in OFFSETS_ALONG_M:
+            t0 = time.perf_counter()
+            r = run_case(x, e, duration_s=args.duration_s)
+            rows.append(r)
+            print(f"  offset {1e3 * x:+g} mm, E {e}: {r['speed_cm_s']:.1f} cm/s, dt "
+                  f"{r['dt']:.2g}, {time.perf_counter() - t0:.0f} s", flush=True)
+    command = "python benchmarks/flexible_platform_trial.py" + (f" --out {args.out}"
+                                                               if args.out else "")
+    finish(markdown(rows, args.duration_s, command), args.out)
+
+
+if __name__ == "__main__":
+    main()
