@@ -222,3 +222,25 @@ def test_led_loop_tops_one_a_period_and_their_changes_tell_period_1_from_2():
     flat = top_changes(period_tops(tau, 1.5 * bump, transient_tau=2 * TWO_PI))
     assert flat["top_change_a"] < 1e-3 and flat["top_change2_a"] < 1e-3
     assert math.isnan(top_changes(np.array([1.0]))["top_change_a"])
+
+
+def test_the_patch_grids_pitching_moment_share_is_one_minus_one_over_n_squared():
+    """n x n cell centres on a base of length L: sum w x^2 = (L^2 / 12) (1 - 1 / n^2)."""
+    from hopper_mj.experiments import gait_scans as L
+
+    for n in L.PATCHES_PER_SIDE:
+        p = V.HopperParams(aero_patches=n, platform_length_m=0.03)
+        assert L.rocking_moment_share(p) == pytest.approx(1.0 - 1.0 / n**2, rel=1e-12)
+
+
+def test_patch_scan_at_the_default_grid_is_the_scorecards_run():
+    from hopper_mj.experiments import gait_scans as L
+
+    n = V.HopperParams().aero_patches
+    assert n in L.PATCHES_PER_SIDE
+    scan = L.patch_scan(duration_s=0.3, progress=False)
+    plain = V.measure_all({b: {"substrate": b, "voltage_v": L.FAST_V} for b in L.FAST_BEDS},
+                          duration_s=0.3, progress=False, two_d=False)
+    for b in L.FAST_BEDS:
+        assert scan[f"{b}_p{n}"]["3d"] == plain[b]["3d"]
+    assert "O2's criterion holds at n = " in L.patch_markdown(scan)

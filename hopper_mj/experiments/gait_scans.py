@@ -1,11 +1,13 @@
-"""What the gait rows need: O2 at 5.5 V across the bed's stiffness, and the 3 V rows
-against the suction's strength and with a DC motor.
+"""What the gait rows need: O2 at 5.5 V across the bed's stiffness and the suction's patch
+grid, and the 3 V rows against the suction's strength and with a DC motor.
 
 At 5.5 V on poppy seeds and millet the free platform keeps one touchdown a period only on a
 soft bed. :func:`bed_stiffness_scan` reruns both across the bed's shear-wave speed V_s and
 :func:`bed_markdown` sets the result beside the bed's relaxation time c / k of Lysmer's
 analog (hopper_mj.physics.compliance) in motor periods, the scale at which a bed smooths the
-landings.
+landings. :func:`patch_scan` reruns both across the number of suction patches (a
+discretisation, not physics: the grid's share of a uniform suction's pitching resistance
+is 1 - 1 / n^2, :func:`rocking_moment_share`), to show whether O2 is converged in it.
 
 At 3 V the law's alpha_z (Eq. alphaz_meas, ~ 1 / f) is 1.6 times its 5.5 V value, and both
 models gallop once a period there, flat and low: no period doubling on cornmeal (O4) and no
@@ -34,7 +36,7 @@ from hopper_mj.experiments.observe import (
     measure_all,
     o2_holds,
 )
-from hopper_mj.physics import compliance
+from hopper_mj.physics import aero, compliance
 from hopper_mj.physics import model as hm
 from hopper_mj.physics.params import HopperParams
 
@@ -44,6 +46,8 @@ SHEAR_WAVE_SPEEDS_M_S = (3.0, 4.0, 6.0, 8.0, compliance.SHEAR_WAVE_SPEED_M_S, 20
                          compliance.SHEAR_WAVE_SPEED_RANGE_M_S[1], 71.5)
 """V_s from below the plausible range's soft end to beyond its stiff end: 71.5 m/s, where
 Lysmer's solref time constant is issue 12's stiffest, 2.5e-5 s."""
+PATCHES_PER_SIDE = (2, 4, 6, 8, 12)
+"""Suction patches per side of the base, around the default's."""
 VOLTAGE_V = 3.0
 SUCTION_SCALES = (1.0, 0.5, 0.35, 0.25, 0.18, 0.125, 0.09)
 """alpha_z / the law's alpha_z, from the law down to the tenth at which the flat gait is gone."""
@@ -59,6 +63,58 @@ def bed_stiffness_scan(*, duration_s: float = DURATION_S, progress: bool = True
                               "bed_shear_wave_speed_m_s": v}
              for b in FAST_BEDS for v in SHEAR_WAVE_SPEEDS_M_S}
     return measure_all(specs, duration_s=duration_s, progress=progress, label="bed scan")
+
+
+def patch_scan(*, duration_s: float = DURATION_S, progress: bool = True
+               ) -> dict[str, dict[str, Any]]:
+    """measure_all's 3D results at 5.5 V on FAST_BEDS for every suction grid of
+    PATCHES_PER_SIDE (names ``bed_p<n>``), seed 0."""
+    specs = {f"{b}_p{n}": {"substrate": b, "voltage_v": FAST_V, "aero_patches": n}
+             for b in FAST_BEDS for n in PATCHES_PER_SIDE}
+    return measure_all(specs, duration_s=duration_s, progress=progress, label="patch scan",
+                       two_d=False)
+
+
+def rocking_moment_share(p: HopperParams) -> float:
+    """The suction grid's second moment about the base's centre line, sum_k w_k x_k^2, over
+    the whole base's L^2 / 12: how much of a uniformly spread suction's resistance to pitching
+    the grid of :func:`hopper_mj.physics.aero.patch_grid` keeps."""
+    grid = aero.patch_grid(p.platform_length_m, p.platform_width_m, p.platform_thickness_m,
+                           p.resolved_aero_patches)
+    return float(grid[:, 3] @ grid[:, 0] ** 2 / (p.platform_length_m**2 / 12.0))
+
+
+def patch_markdown(res: dict[str, dict[str, Any]]) -> str:
+    """The patch scan's section of docs/validation.md (computed text only)."""
+    default = HopperParams().aero_patches
+    lines = ["## O2 at 5.5 V against the suction's patch grid", "",
+             f"Poppy seeds and millet at {FAST_V:g} V, free joint, seed 0, the suction "
+             "spread over n x n patches of the base (hopper_mj.experiments.gait_scans; the "
+             f"default is {default} x {default}, the Winkler bed's points are "
+             f"{HopperParams().winkler_points} x {HopperParams().winkler_points}). Per n: the "
+             "grid's second moment over the whole base's (its share of a uniform suction's "
+             "resistance to pitching), then per bed speed (cm/s), the longest one-period run "
+             "(periods), its highest hop (A), hops per period, tilt amplitude (deg) and "
+             "whether O2's criterion holds.", "",
+             "| n | second moment | " + " | ".join(
+                 f"{b}: speed, run, hop, per period, tilt, O2" for b in FAST_BEDS) + " |",
+             "|---" * (2 + len(FAST_BEDS)) + "|"]
+    holds: dict[str, list[int]] = {b: [] for b in FAST_BEDS}
+    for n in PATCHES_PER_SIDE:
+        cells = []
+        for b in FAST_BEDS:
+            m = res[f"{b}_p{n}"]["3d"]
+            ok = o2_holds(m)
+            if ok:
+                holds[b].append(n)
+            cells.append(f"{m['speed_cm_s']:.1f}, {m['period1_periods']}, "
+                         f"{m['period1_max_apex_a']:.2f}, {m['hops_per_period']:.2f}, "
+                         f"{m['tilt_amplitude_deg']:.2f}, {'yes' if ok else 'no'}")
+        share = rocking_moment_share(res[f"{FAST_BEDS[0]}_p{n}"]["params"])
+        lines.append(f"| {n} | {share:.4f} | " + " | ".join(cells) + " |")
+    lines += ["", "- O2's criterion holds at n = " + "; ".join(
+        f"{b}: {', '.join(map(str, holds[b])) or 'none'}" for b in FAST_BEDS) + "."]
+    return "\n".join(lines + [""])
 
 
 def relaxation_periods(p: HopperParams) -> float:
@@ -236,7 +292,7 @@ def motor_markdown(res: dict[str, dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
-__all__ = ["SHEAR_WAVE_SPEEDS_M_S", "STALL_TORQUES_N_M", "SUCTION_SCALES", "VOLTAGE_V",
-           "bed_markdown", "bed_stiffness_scan", "motor_markdown", "motor_scan",
-           "motor_verdicts", "relaxation_periods", "suction_markdown", "suction_scan",
-           "verdicts"]
+__all__ = ["PATCHES_PER_SIDE", "SHEAR_WAVE_SPEEDS_M_S", "STALL_TORQUES_N_M", "SUCTION_SCALES",
+           "VOLTAGE_V", "bed_markdown", "bed_stiffness_scan", "motor_markdown", "motor_scan",
+           "motor_verdicts", "patch_markdown", "patch_scan", "relaxation_periods",
+           "rocking_moment_share", "suction_markdown", "suction_scan", "verdicts"]

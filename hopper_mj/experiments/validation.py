@@ -59,7 +59,8 @@ COMMAND = "hopper-mj validate"
 # range, from the Winkler bed's bound 0 (the default) to the fit on MuJoCo's soft contact.
 ALPHA_X_SENSITIVITY = (0.011, 0.022)
 DESIGN_FIELDS = ("substrate", "voltage_v", "motor_offset_m", "motor_height_m",
-                 "base_holes_per_side", "base_hole_diameter_m")  # in the sidecar's scan runs
+                 "base_holes_per_side", "base_hole_diameter_m",
+                 "aero_patches")  # in the sidecar's scan runs
 
 
 @dataclass(frozen=True)
@@ -448,6 +449,7 @@ def markdown(rows: Sequence[Row], *, quick: bool, command: str,
         lines += [f"| {what} | {value} |" for what, value in fits]
     if scans:
         lines += ["", gait_scans.bed_markdown(scans["bed"]).rstrip(), "",
+                  gait_scans.patch_markdown(scans["patches"]).rstrip(), "",
                   gait_scans.suction_markdown(scans["suction"]).rstrip(), "",
                   gait_scans.motor_markdown(scans["motor"]).rstrip(), "",
                   design_scans.venting_markdown(scans["venting"]).rstrip(), "",
@@ -481,6 +483,7 @@ def write_scorecard(out_dir: str | Path = "docs", *, quick: bool = False, force:
     if not quick:
         fits = alpha_x_fits()
         scans = {"bed": gait_scans.bed_stiffness_scan(progress=progress),
+                 "patches": gait_scans.patch_scan(progress=progress),
                  "suction": gait_scans.suction_scan(progress=progress),
                  "motor": gait_scans.motor_scan(progress=progress),
                  "venting": design_scans.venting_scan(progress=progress),
