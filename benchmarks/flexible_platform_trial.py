@@ -24,8 +24,11 @@ E, the foam's Young's modulus, is scanned: a closed-cell foam of relative densit
 rho / rho_s = 20.8 / 920 = 0.023 (polyethylene) has E / E_s = phi^2 (rho / rho_s)^2 +
 (1 - phi) rho / rho_s (Gibson & Ashby, Cellular Solids, 2nd ed. (1997), Eq. 5.12), i.e.
 0.5-5 MPa for E_s 0.2-1 GPa and a face share phi 0.6-0.9; expanded polystyrene of the same
-density is quoted at 3-7 MPa. The loss factor of such foams is ~0.1 (the paper's polyethylene;
-polystyrene less). Flexure about x (across the travel) is left out.
+density is quoted at 3-7 MPa. A foam's loss coefficient is about its solid's (Gibson &
+Ashby, Sec. 5.7): ~0.1 for polyethylene, a few 0.01 for polystyrene (Ashby, Materials
+Selection in Mechanical Design, 4th ed. (2011), Fig. 4.9, the loss-coefficient chart); the
+trial takes 0.1 and reruns the softest foam at 0.03 and 0.3. Flexure about x (across the
+travel) is left out.
 
 The suction and the Winkler bed are the model's own law (hopper_mj.physics.aero.AeroLaw), its
 8 x 8 patches and 8 x 8 points each assigned to the piece it lies under and applied to that
@@ -49,7 +52,7 @@ from trial_common import finish, parse_args, step_gait
 
 from hopper_core.validate import check_real
 from hopper_mj.engine.stepper import base_gap_m
-from hopper_mj.engine.trajectory import attitude_rad
+from hopper_mj.engine.trajectory import TRANSIENT_TAU, attitude_rad
 from hopper_mj.physics import aero, native
 from hopper_mj.physics import bed as hbed
 from hopper_mj.physics import model as hm
@@ -59,6 +62,9 @@ from hopper_mj.physics.surface import BedSurface
 CANTILEVER_ROOT = 1.875104  # the first root of 1 + cos x cosh x = 0 (clamped-free beam)
 FOAM_MODULI_PA = (1e6, 3e6, 8e6)  # across the range of the docstring
 LOSS_FACTOR = 0.1
+LOSS_FACTORS_SENSITIVITY = (0.03, 0.3)  # polystyrene's to a lossy polyethylene's (docstring)
+SENSITIVITY_MODULUS_PA = 1e6  # the softest foam, where the loss factor matters most
+SENSITIVITY_OFFSETS_M = (0.0, -10e-3)  # centred, and the offset whose overhang resonates
 OFFSETS_ALONG_M = (0.0, -10e-3, -5e-3, 5e-3, 10e-3)  # as docs/validation.md's O9 scan
 PATCHES = 8  # suction patches and bed points a side: 5 mm cells, whole cells on each piece
 WINGS = ("wing_rear", "wing_front")
@@ -85,16 +91,11 @@ class Pieces:
     """The split platform: its model, the law on each piece, the start state."""
 
     def __init__(self, p: HopperParams, modulus_pa: float | None, loss_factor: float):
-        self.params = p
         spec = hm.build_spec(p)
         start = hbed.compile_spec(spec)
         key = start.key(hm.KEYFRAME)
-        joint_qpos = {start.joint(j).name: key.qpos[start.jnt_qposadr[j]:
-                                                     start.jnt_qposadr[j] + _nq(start, j)]
-                      for j in range(start.njnt)}
-        joint_qvel = {start.joint(j).name: key.qvel[start.jnt_dofadr[j]:
-                                                     start.jnt_dofadr[j] + _nv(start, j)]
-                      for j in range(start.njnt)}
+        joint_qpos = {n: key.qpos[q] for n, (q, _) in _joint_slices(start).items()}
+        joint_qvel = {n: key.qvel[v] for n, (_, v) in _joint_slices(start).items()}
         spec.delete(spec.key(hm.KEYFRAME))
         half_l, half_w, half_t = 0.5 * p.platform_length_m, 0.5 * p.platform_width_m, \
             0.5 * p.platform_thickness_m
@@ -112,7 +113,6 @@ class Pieces:
         platform = spec.body(hm.PLATFORM)
         omega = p.omega_rad_s
         self.wing_length_m: dict[str, float] = {}
-        self.hinge_k: dict[str, float] = {}
         for name, root, sign in (("wing_rear", x_lo, -1.0), ("wing_front", x_hi, 1.0)):
             length = (root + half_l) if sign < 0 else (half_l - root)
             self.wing_length_m[name] = length
@@ -121,7 +121,6 @@ class Pieces:
                      > RIGID_FREQUENCY_RATIO * p.resolved_frequency_hz)
             if not stiff:
                 k = hinge_stiffness_n_m_rad(modulus_pa, p, length)
-                self.hinge_k[name] = k
                 wing.add_joint(name=name, type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 1, 0],
                                stiffness=k, damping=loss_factor * k / omega)
             wing.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_BOX,
@@ -132,33 +131,29 @@ class Pieces:
         self.model = hbed.compile_spec(spec)
         m = self.model
         self.data = mujoco.MjData(m)
-        for j in range(m.njnt):
-            name = m.joint(j).name
-            if name in joint_qpos:
-                a, v = m.jnt_qposadr[j], m.jnt_dofadr[j]
-                self.data.qpos[a:a + _nq(m, j)] = joint_qpos[name]
-                self.data.qvel[v:v + _nv(m, j)] = joint_qvel[name]
+        for name, (q, v) in _joint_slices(m).items():
+            if name in joint_qpos:  # the wings' hinges start straight and at rest
+                self.data.qpos[q], self.data.qvel[v] = joint_qpos[name], joint_qvel[name]
         self.data.act[:] = key.act
         self.data.ctrl[:] = key.ctrl
-        self.laws = self._split(aero.AeroLaw.from_model(m), x_lo, x_hi)
-        self.numerics = self._numerics(x_lo, x_hi)
+        # per piece: its body, its frame's offset from the platform's, the x range it covers
+        self._cuts = [(m.body(hm.PLATFORM).id, 0.0, (x_lo, x_hi)),
+                      (m.body("wing_rear").id, x_lo, (-math.inf, x_lo)),
+                      (m.body("wing_front").id, x_hi, (x_hi, math.inf))]
+        self.laws = self._split(aero.AeroLaw.from_model(m))
+        self.numerics = self._numerics()
         nid = m.numeric(aero.NUMERIC_NAME).id
         self._slot = slice(int(m.numeric_adr[nid]), int(m.numeric_adr[nid] + m.numeric_size[nid]))
 
-    def _split(self, law: aero.AeroLaw | None, x_lo: float, x_hi: float
-               ) -> list[aero.AeroLaw]:
+    def _split(self, law: aero.AeroLaw | None) -> list[aero.AeroLaw]:
         """The model's law cut into one per piece, positions in each piece's body frame."""
         if law is None or law.winkler is None:
             raise ValueError("the trial needs the Winkler bed (a granular plane bed)")
-        m = self.model
         out = []
-        for name in (hm.PLATFORM, *WINGS):
-            body = m.body(name).id
-            shift = np.zeros(3) if name == hm.PLATFORM else np.array([x_lo if name ==
-                                                                      "wing_rear" else x_hi,
-                                                                      0.0, 0.0])
-            pk = _owned(law.patch_pos_m[:, 0], body, m, x_lo, x_hi)
-            pts = _owned(law.winkler.points[:, 0], body, m, x_lo, x_hi)
+        for body, origin_x, span in self._cuts:
+            shift = np.array([origin_x, 0.0, 0.0])
+            pk = _within(law.patch_pos_m[:, 0], span)
+            pts = _within(law.winkler.points[:, 0], span)
             points = law.winkler.points[pts].copy()
             points[:, :3] -= shift
             out.append(dataclasses.replace(
@@ -167,7 +162,7 @@ class Pieces:
                 winkler=dataclasses.replace(law.winkler, points=points)))
         return out
 
-    def _numerics(self, x_lo: float, x_hi: float) -> list[np.ndarray]:
+    def _numerics(self) -> list[np.ndarray]:
         """Per piece, the model's ``hopper_aero`` numeric with the piece's body, positions
         in its frame and the other pieces' patches and points weighed 0: the model's own C
         law (native.wrench) then gives the piece's share (tests/test_flexible_platform_trial.py
@@ -179,14 +174,10 @@ class Pieces:
         n_patch, n_point = int(base[3]), int(base[13])
         rows = base[aero.HEADER_SIZE:].reshape(n_patch + n_point, aero.PATCH_STRIDE)
         out = []
-        for law in self.laws:
-            body = law.body_id
-            shift = np.zeros(3) if body == m.body(hm.PLATFORM).id else \
-                np.array([x_lo if body == m.body("wing_rear").id else x_hi, 0.0, 0.0])
-            mine = _owned(rows[:, 0], body, m, x_lo, x_hi)
+        for body, origin_x, span in self._cuts:
             r = rows.copy()
-            r[:, :3] -= shift
-            r[~mine, 3] = 0.0
+            r[~_within(rows[:, 0], span), 3] = 0.0
+            r[:, 0] -= origin_x
             data = base.copy()
             data[1] = body
             data[18:22] = aero.point_extent(r[n_patch:])
@@ -235,22 +226,21 @@ class Pieces:
         return float(dt)
 
 
-def _owned(x_m: np.ndarray, body: int, m: mujoco.MjModel, x_lo: float, x_hi: float
-           ) -> np.ndarray:
-    """Which of the positions x (platform frame) lie under piece ``body``."""
-    if body == m.body("wing_rear").id:
-        return x_m < x_lo
-    if body == m.body("wing_front").id:
-        return x_m > x_hi
-    return (x_m >= x_lo) & (x_m <= x_hi)
+def _within(x_m: np.ndarray, span: tuple[float, float]) -> np.ndarray:
+    """Which positions x (platform frame) lie in the piece's span: the strip's closed, the
+    wings' open at the strip's edge (each patch and point on exactly one piece)."""
+    lo, hi = span
+    if math.isinf(lo) or math.isinf(hi):
+        return (x_m > lo) & (x_m < hi)
+    return (x_m >= lo) & (x_m <= hi)
 
 
-def _nq(m: mujoco.MjModel, j: int) -> int:
-    return {0: 7, 1: 4, 2: 1, 3: 1}[int(m.jnt_type[j])]
-
-
-def _nv(m: mujoco.MjModel, j: int) -> int:
-    return {0: 6, 1: 3, 2: 1, 3: 1}[int(m.jnt_type[j])]
+def _joint_slices(m: mujoco.MjModel) -> dict[str, tuple[slice, slice]]:
+    """Each joint's name: its qpos and qvel slices (from the next joint's addresses)."""
+    qpos = [*m.jnt_qposadr, m.nq]
+    qvel = [*m.jnt_dofadr, m.nv]
+    return {m.joint(j).name: (slice(qpos[j], qpos[j + 1]), slice(qvel[j], qvel[j + 1]))
+            for j in range(m.njnt)}
 
 
 def run_case(offset_m: float, modulus_pa: float | None, *, duration_s: float,
@@ -265,8 +255,8 @@ def run_case(offset_m: float, modulus_pa: float | None, *, duration_s: float,
     n = int(round(duration_s / m.opt.timestep))
     t, pose = np.empty(n), np.empty((n, 7))
     contact = np.empty(n, dtype=bool)
-    hinges = [int(m.jnt_qposadr[m.body_jntadr[m.body(w).id]]) if m.body_jntadr[m.body(w).id]
-              >= 0 else -1 for w in WINGS]
+    slices = _joint_slices(m)
+    hinges = [slices[w][0].start if w in slices else -1 for w in WINGS]
     bend = np.zeros((n, 2))
     mujoco.set_mjcb_passive(pieces)
     try:
@@ -288,11 +278,12 @@ def run_case(offset_m: float, modulus_pa: float | None, *, duration_s: float,
     gap = base_gap_m(BedSurface.from_model(m), 0.5 * p.platform_thickness_m, pose[:, :3],
                      pose[:, 3:])
     _, pitch, _ = attitude_rad(pose[:, 3:])
-    late = tau > 10 * 2 * math.pi
+    late = tau > TRANSIENT_TAU
     rms = np.degrees(np.sqrt(np.mean(bend[late] ** 2, axis=0)))
     freq = {w: (cantilever_frequency_hz(modulus_pa, p, pieces.wing_length_m[w])
                 if modulus_pa is not None else math.inf) for w in WINGS}
-    return {"offset_m": offset_m, "modulus_pa": modulus_pa, "dt": m.opt.timestep,
+    return {"offset_m": offset_m, "modulus_pa": modulus_pa, "loss_factor": loss_factor,
+            "dt": m.opt.timestep,
             "rear_m": pieces.wing_length_m["wing_rear"],
             "front_m": pieces.wing_length_m["wing_front"],
             "f_rear_hz": freq["wing_rear"], "f_front_hz": freq["wing_front"],
@@ -301,49 +292,65 @@ def run_case(offset_m: float, modulus_pa: float | None, *, duration_s: float,
             **step_gait(tau, gap / a, pose[:, 0], pitch, contact, omega)}
 
 
+HEAD = ("| offset (mm) | E (MPa) | loss factor | overhangs (mm) | f_1 rear / front (Hz) | "
+        "motor (Hz) | bend rear / front (deg) | dt (s) | speed (cm/s) | / centred | "
+        "hops per period | one-period run | tilt (deg) |\n" + "|---" * 13 + "|")
+
+
+def _row(r: dict[str, Any], centred_cm_s: float) -> str:
+    e = "rigid" if r["modulus_pa"] is None else f"{r['modulus_pa'] / 1e6:g}"
+    f = "-" if r["modulus_pa"] is None else f"{r['f_rear_hz']:.0f} / {r['f_front_hz']:.0f}"
+    return (f"| {1e3 * r['offset_m']:+g} | {e} | {r['loss_factor']:g} | {1e3 * r['rear_m']:g} / "
+            f"{1e3 * r['front_m']:g} | {f} | {r['motor_hz']:.0f} | "
+            f"{r['bend_rear_deg']:.2f} / {r['bend_front_deg']:.2f} | {r['dt']:.3g} | "
+            f"{r['speed_cm_s']:.1f} | {r['speed_cm_s'] / centred_cm_s:.2f} | "
+            f"{r['hops_per_period']:.2f} | {r['period1_periods']} | {r['tilt_deg']:.2f} |")
+
+
 def markdown(rows: list[dict[str, Any]], duration_s: float, command: str) -> str:
+    def key(r: dict[str, Any]) -> tuple[float | None, float]:
+        return r["modulus_pa"], r["loss_factor"]
+
+    centred = {key(r): r["speed_cm_s"] for r in rows if r["offset_m"] == 0.0}
+    main = [r for r in rows if r["loss_factor"] == LOSS_FACTOR]
+    lossy = [r for r in rows if r["modulus_pa"] == SENSITIVITY_MODULUS_PA
+             and r["offset_m"] in SENSITIVITY_OFFSETS_M]
     out = [f"# A platform that flexes along the travel: a trial\n\nGenerated by `{command}` "
            "(method in its docstring); the reading is in docs/validation_reading.md.\n",
-           f"{duration_s:g} s runs, poppy seeds at 5.5 V, free joint, loss factor "
-           f"{LOSS_FACTOR:g}. Per run: the motor's offset along the travel (mm), the foam's "
-           "Young's modulus E (rigid: the pieces welded), the rear and front overhangs (mm) "
-           "and their first bending frequencies (Hz) against the motor's, the RMS bend of "
-           "each hinge (deg), timestep, speed (cm/s) and its ratio to the centred motor's at "
-           "the same E, hops per period, the longest one-period run, tilt amplitude (deg).\n",
-           "| offset (mm) | E (MPa) | overhangs (mm) | f_1 rear / front (Hz) | motor (Hz) | "
-           "bend rear / front (deg) | dt (s) | speed (cm/s) | / centred | hops per period | "
-           "one-period run | tilt (deg) |", "|---" * 12 + "|"]
-    centred = {r["modulus_pa"]: r["speed_cm_s"] for r in rows if r["offset_m"] == 0.0}
-    for r in rows:
-        e = "rigid" if r["modulus_pa"] is None else f"{r['modulus_pa'] / 1e6:g}"
-        f = ("-" if r["modulus_pa"] is None
-             else f"{r['f_rear_hz']:.0f} / {r['f_front_hz']:.0f}")
-        out.append(f"| {1e3 * r['offset_m']:+g} | {e} | {1e3 * r['rear_m']:g} / "
-                   f"{1e3 * r['front_m']:g} | {f} | {r['motor_hz']:.0f} | "
-                   f"{r['bend_rear_deg']:.2f} / {r['bend_front_deg']:.2f} | {r['dt']:.3g} | "
-                   f"{r['speed_cm_s']:.1f} | {r['speed_cm_s'] / centred[r['modulus_pa']]:.2f} "
-                   f"| {r['hops_per_period']:.2f} | {r['period1_periods']} | "
-                   f"{r['tilt_deg']:.2f} |")
+           f"{duration_s:g} s runs, poppy seeds at 5.5 V, free joint. Per run: the motor's "
+           "offset along the travel (mm), the foam's Young's modulus E (rigid: the pieces "
+           "welded) and loss factor, the rear and front overhangs (mm) and their first bending "
+           "frequencies (Hz) against the motor's, the RMS bend of each hinge (deg), timestep, "
+           "speed (cm/s) and its ratio to the centred motor's at the same E and loss factor, "
+           "hops per period, the longest one-period run, tilt amplitude (deg).\n",
+           f"## Across the motor's offset and the foam's modulus, loss factor {LOSS_FACTOR:g}\n",
+           HEAD, *(_row(r, centred[key(r)]) for r in main)]
     fastest = {}
-    for e in centred:
-        at = [r for r in rows if r["modulus_pa"] == e]
+    for e in dict.fromkeys(r["modulus_pa"] for r in main):
+        at = [r for r in main if r["modulus_pa"] == e]
         fastest[e] = max(at, key=lambda r: r["speed_cm_s"])["offset_m"]
     out += ["", "- The fastest offset at each E: " + "; ".join(
         f"{'rigid' if e is None else f'{e / 1e6:g} MPa'}: {1e3 * x:+g} mm"
-        for e, x in fastest.items()) + ".", ""]
+        for e, x in fastest.items()) + ".", "",
+            f"## Across the loss factor, E {SENSITIVITY_MODULUS_PA / 1e6:g} MPa\n", HEAD,
+            *(_row(r, centred[key(r)])
+              for r in sorted(lossy, key=lambda r: (r["loss_factor"], abs(r["offset_m"])))),
+            ""]
     return "\n".join(out)
 
 
 def main(argv: list[str] | None = None) -> None:
     args = parse_args(__doc__, argv)
+    runs = [(x, e, LOSS_FACTOR) for e in (None, *FOAM_MODULI_PA) for x in OFFSETS_ALONG_M]
+    runs += [(x, SENSITIVITY_MODULUS_PA, eta) for eta in LOSS_FACTORS_SENSITIVITY
+             for x in SENSITIVITY_OFFSETS_M]
     rows = []
-    for e in (None, *FOAM_MODULI_PA):
-        for x in OFFSETS_ALONG_M:
-            t0 = time.perf_counter()
-            r = run_case(x, e, duration_s=args.duration_s)
-            rows.append(r)
-            print(f"  offset {1e3 * x:+g} mm, E {e}: {r['speed_cm_s']:.1f} cm/s, dt "
-                  f"{r['dt']:.2g}, {time.perf_counter() - t0:.0f} s", flush=True)
+    for x, e, eta in runs:
+        t0 = time.perf_counter()
+        r = run_case(x, e, duration_s=args.duration_s, loss_factor=eta)
+        rows.append(r)
+        print(f"  offset {1e3 * x:+g} mm, E {e}, loss factor {eta:g}: {r['speed_cm_s']:.1f} "
+              f"cm/s, dt {r['dt']:.2g}, {time.perf_counter() - t0:.0f} s", flush=True)
     command = "python benchmarks/flexible_platform_trial.py" + (f" --out {args.out}"
                                                                if args.out else "")
     finish(markdown(rows, args.duration_s, command), args.out)
