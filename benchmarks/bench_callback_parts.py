@@ -3,8 +3,8 @@
 The issue-17 target is the step with the native callback at most 1.03 x the step given the
 same force as ``qfrc_applied``. RK4 calls the callback 4 times a step, so the callback may
 cost 0.0075 x that step a call, its call included. This script prints, in one process, for
-the default model (poppy seeds, 5.5 V, free joint, 16 patches, the Winkler bed's 8 x 8
-points on the plane):
+the default model (poppy seeds, 5.5 V, free joint, 8 x 8 suction patches, the Winkler
+bed's 8 x 8 points on the plane):
   - that budget, from the like-for-like step of bench_step.py (``mujoco.rollout``, one step
     from each recorded state, bare with ``qfrc_applied`` against the native callback), and
     the callback's measured cost a call in the step;
@@ -20,7 +20,7 @@ points on the plane):
     and the callback's whole hot work cost a call on average against the budget and against
     the callback's measured cost in the step;
   - the same for an alternative lane-sums kernel that is not used (the grid moment form:
-    on the 4 x 4 grid the force and torque from six cutoff-weighted moments of the patch
+    on a k x k grid, k a multiple of 4, the force and torque from six cutoff-weighted moments of the patch
     positions), with its largest difference from the kernel over states recorded on the
     suction alone (contact="soft": the grid form has no bed).
 Minima and medians over interleaved repeats; nothing here passes or fails.

@@ -135,7 +135,8 @@ def main() -> None:
     if args.build_only:
         return
     plane = step_cost_us(HopperParams(voltage_v=5.5), args.steps)
-    print(f"plane bed: {plane:.1f} us/step (box base, 4 x 4 suction patches)")
+    n = HopperParams().aero_patches
+    print(f"plane bed: {plane:.1f} us/step (box base, {n} x {n} suction patches)")
     print(f"{'substrate':10s} {'contact':9s} {'grid':>12s} {'cell mm':>8s} {'gen s':>6s} "
           f"{'us/step':>8s} {'/ plane':>7s} {args.run_s:g} s run wall s")
     for sub in args.substrates:

@@ -37,50 +37,58 @@ static int plane_inputs(const mjModel* m, const mjData* d, PlaneIn* in, mjtNum v
 }
 
 #ifdef HOPPER_HAVE_AVX2_PATH
-// The grid moment form for a 4 x 4 grid (columns in the lanes).
+// The grid moment form for a k x k grid, k a multiple of 4 (columns in the lanes).
+#define GRID_MAX 32
 typedef struct {
-  mjtNum x[4];  // row positions
-  v4d y;        // column positions
+  int k;                 // patches a side
+  mjtNum x[GRID_MAX];    // row positions
+  v4d y[GRID_MAX / 4];   // column positions, four to a lane group
   mjtNum z0, wt;
-} Grid4;
+} Grid;
 
-static int grid_of(const PlaneIn* in, Grid4* g) {
-  if (in->n != 16) return 0;
+static int grid_of(const PlaneIn* in, Grid* g) {
+  int k = 4;
+  while (k * k < in->n && k < GRID_MAX) k += 4;
+  if (k * k != in->n) return 0;
   const mjtNum* pk = in->patches;
-  for (int k = 0; k < 16; k++) {
-    const mjtNum* q = pk + HOPPER_PATCH_STRIDE * k;
-    const mjtNum* row = pk + HOPPER_PATCH_STRIDE * 4 * (k / 4);  // first patch of its row
-    const mjtNum* col = pk + HOPPER_PATCH_STRIDE * (k % 4);      // its column's first patch
+  for (int j = 0; j < in->n; j++) {
+    const mjtNum* q = pk + HOPPER_PATCH_STRIDE * j;
+    const mjtNum* row = pk + HOPPER_PATCH_STRIDE * k * (j / k);  // first patch of its row
+    const mjtNum* col = pk + HOPPER_PATCH_STRIDE * (j % k);      // its column's first patch
     if (q[0] != row[0] || q[1] != col[1] || q[2] != pk[2] || q[3] != pk[3]) {
       return 0;
     }
   }
-  for (int i = 0; i < 4; i++) {
-    g->x[i] = pk[HOPPER_PATCH_STRIDE * 4 * i];
-    g->y[i] = pk[HOPPER_PATCH_STRIDE * i + 1];
+  g->k = k;
+  for (int i = 0; i < k; i++) {
+    g->x[i] = pk[HOPPER_PATCH_STRIDE * k * i];
+    g->y[i / 4][i % 4] = pk[HOPPER_PATCH_STRIDE * i + 1];
   }
   g->z0 = pk[2], g->wt = pk[3];
   return 1;
 }
 
 __attribute__((target("avx2"), noinline)) static void grid_sums(const PlaneIn* in,
-                                                                const Grid4* g,
+                                                                const Grid* g,
                                                                 mjtNum out[6]) {
   const mjtNum *R = in->R, *v = in->v, *w = in->w;
   const v4d zero = {0, 0, 0, 0}, one = zero + 1.0;
-  v4d col = (zero + (in->g0 + R[8] * g->z0)) + (zero + R[7]) * g->y;  // column part of gap
-  v4d ks = zero + in->ks, c[4];
-  for (int i = 0; i < 4; i++) {
-    v4d gap = col + R[6] * g->x[i];
-    gap = (v4d)((v4l)gap & ~(gap < zero));
-    v4d s = gap * ks;
-    c[i] = one / (s * s * s + one);  // Eq. (z3)
+  v4d ks = zero + in->ks;
+  // per lane: sum over rows i and lane groups of c, x c, x^2 c, y c, x y c, y^2 c
+  v4d c0 = zero, c1 = zero, c2 = zero, a = zero, b = zero, e = zero;
+  for (int l = 0; l < g->k / 4; l++) {
+    v4d y = g->y[l];
+    v4d col = (zero + (in->g0 + R[8] * g->z0)) + (zero + R[7]) * y;  // column part of gap
+    v4d s0 = zero, s1 = zero, s2 = zero;
+    for (int i = 0; i < g->k; i++) {
+      v4d gap = col + R[6] * g->x[i];
+      gap = (v4d)((v4l)gap & ~(gap < zero));
+      v4d s = gap * ks;
+      v4d c = one / (s * s * s + one);  // Eq. (z3)
+      s0 += c, s1 += g->x[i] * c, s2 += (g->x[i] * g->x[i]) * c;
+    }
+    c0 += s0, c1 += s1, c2 += s2, a += y * s0, b += y * s1, e += (y * y) * s0;
   }
-  v4d c0 = zero, c1 = zero, c2 = zero;  // per column: sum_i c, sum_i x c, sum_i x^2 c
-  for (int i = 0; i < 4; i++) {
-    c0 += c[i], c1 += g->x[i] * c[i], c2 += (g->x[i] * g->x[i]) * c[i];
-  }
-  v4d y = g->y, a = y * c0, b = y * c1, e = (y * y) * c0;
   mjtNum wm = g->wt * in->mo, z = g->z0;
   mjtNum S0 = wm * ((c0[0] + c0[1]) + (c0[2] + c0[3]));
   mjtNum Sx = wm * ((c1[0] + c1[1]) + (c1[2] + c1[3]));
@@ -125,7 +133,7 @@ int hopper_bench_grid_wrench(const mjModel* m, const mjData* d, mjtNum out[6]) {
 #ifdef HOPPER_HAVE_AVX2_PATH
   PlaneIn in;
   mjtNum vel6[6];
-  Grid4 g;
+  Grid g;
   if (!have_avx2() || !plane_inputs(m, d, &in, vel6) || !grid_of(&in, &g)) return 0;
   grid_sums(&in, &g, out);
   return 1;
@@ -176,7 +184,7 @@ double hopper_bench_part(const mjModel* m, mjData* d, int part, long n) {
   if (part == 8 && (int)p[12] != 1) return -1;
   mjtNum plane_z = m->geom_pos[3 * (int)p[2] + 2];
 #ifdef HOPPER_HAVE_AVX2_PATH
-  Grid4 g;
+  Grid g;
   if (part == 7 && (!have_avx2() || !grid_of(&in, &g))) return -1;
 #else
   if (part == 7) return -1;

@@ -98,7 +98,8 @@ class HopperParams:
     of ``base_hole_diameter_m`` through the base), ``base_roughness_m`` (the film's least gap
     on an impermeable plate) and ``ambient_pressure_pa``; ``alpha_x``; ``cutoff`` law
     ("cubic" Eq. z3, default, or the paper's "exp" Eq. az); ``aero_patches`` per side of the
-    base (n x n patches).
+    base (n x n patches; 8, the Winkler bed's grid: millet's one-period runs settle from 6 up,
+    docs/validation.md "O2 ... patch grid").
 
     Drive: ``drive="constant"`` holds the rotor at omega = 2 pi f (the paper's assumption);
     ``"dc"`` is a DC motor with torque stall_torque_n_m (1 - rate / omega).
@@ -157,7 +158,7 @@ class HopperParams:
     base_roughness_m: float = 100e-6
     ambient_pressure_pa: float = airflow.AMBIENT_PRESSURE_PA
     aero: bool = True
-    aero_patches: int = 4
+    aero_patches: int = 8
     joint: str = "free"
     contact: str | None = None
     winkler_points: int = 8
