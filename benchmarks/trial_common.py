@@ -14,8 +14,9 @@ from hopper_mj.engine.trajectory import TRANSIENT_TAU
 from hopper_mj.io import atomic_write_bytes
 
 # The model these trials ran on: MuJoCo's soft bed contact (contact="soft") with the alpha_x
-# fitted on it; the model's own is now the Winkler bed with alpha_x refitted to 0.
-SOFT_CONTACT = {"contact": "soft", "alpha_x": 0.022}
+# fitted on it, and the suction on 4 x 4 patches; the model's own is now the Winkler bed with
+# alpha_x refitted to 0 and 8 x 8 patches.
+SOFT_CONTACT = {"contact": "soft", "alpha_x": 0.022, "aero_patches": 4}
 MIN_DURATION_S = 0.1  # a few tens of periods after the 10-period transient
 
 

@@ -229,7 +229,8 @@ def yielding_hopper(substrate: str, voltage_v: float, v_s: float, seed: int | No
     native.load_plugin()
     p = HopperParams(substrate=substrate, voltage_v=voltage_v, bed_shear_wave_speed_m_s=v_s,
                      alpha_x=alpha_x, motor_offset_m=motor_offset_m,
-                     contact="soft")  # its contact switched off below
+                     contact="soft",  # its contact switched off below
+                     aero_patches=SOFT_CONTACT["aero_patches"])
     model = hbed.compile_spec(hm.build_spec(p, suction_plugin=True))
     bed = model.geom("bed").id
     model.geom_contype[bed] = model.geom_conaffinity[bed] = 0
