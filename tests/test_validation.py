@@ -244,3 +244,10 @@ def test_patch_scan_at_the_default_grid_is_the_scorecards_run():
     for b in L.FAST_BEDS:
         assert scan[f"{b}_p{n}"]["3d"] == plain[b]["3d"]
     assert "O2's criterion holds at n = " in L.patch_markdown(scan)
+
+
+def test_merged_runs_refuses_a_run_name_two_scans_share():
+    a, b = {"x": 1}, {"y": 2}
+    assert V.merged_runs({"one": a, "two": b}) == {"x": 1, "y": 2}
+    with pytest.raises(ValueError, match="scan 'two': run name 'x' is already another scan's"):
+        V.merged_runs({"one": a, "two": {"x": 3}})

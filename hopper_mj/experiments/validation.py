@@ -465,6 +465,19 @@ def markdown(rows: Sequence[Row], *, quick: bool, command: str,
     return "\n".join(lines)
 
 
+def merged_runs(scans: dict[str, dict[str, Any]]) -> dict[str, Any]:
+    """Every scan's runs in one dict by run name (the sidecar's ``gait_scans.runs``); a name
+    two scans share is refused rather than one run silently replacing the other."""
+    out: dict[str, Any] = {}
+    for scan, runs in scans.items():
+        for name, run in runs.items():
+            if name in out:
+                raise ValueError(f"scan {scan!r}: run name {name!r} is already another "
+                                 "scan's; give each scan's runs distinct names")
+            out[name] = run
+    return out
+
+
 def write_scorecard(out_dir: str | Path = "docs", *, quick: bool = False, force: bool = False,
                     command: str = COMMAND, progress: bool = True) -> Path:
     """Run :func:`scorecard` and write OUT/validation.md and OUT/validation.md.json.
@@ -519,7 +532,7 @@ def write_scorecard(out_dir: str | Path = "docs", *, quick: bool = False, force:
                                           "stall_torque_n_m": r["params"].stall_torque_n_m,
                                           **{k: getattr(r["params"], k) for k in DESIGN_FIELDS},
                                           "3d": r["3d"], "2d": r["2d"]}
-                                      for sc in scans.values() for n, r in sc.items()}},
+                                      for n, r in merged_runs(scans).items()}},
                          "sensitivity": {str(v): [dataclasses.asdict(r) for r in rs]
                                          for v, rs in (sens or {}).items()},
                          "alpha_x_sensitivity": {str(a): [dataclasses.asdict(r) for r in rs]
