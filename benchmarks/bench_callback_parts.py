@@ -20,9 +20,9 @@ bed's 8 x 8 points on the plane):
     and the callback's whole hot work cost a call on average against the budget and against
     the callback's measured cost in the step;
   - the same for an alternative lane-sums kernel that is not used (the grid moment form:
-    on a k x k grid, k a multiple of 4, the force and torque from six cutoff-weighted moments of the patch
-    positions), with its largest difference from the kernel over states recorded on the
-    suction alone (contact="soft": the grid form has no bed).
+    on a k x k grid, k a multiple of 4, the force and torque from six cutoff-weighted
+    moments of the patch positions), with its largest difference from the kernel over
+    states recorded on the suction alone (contact="soft": the grid form has no bed).
 Minima and medians over interleaved repeats; nothing here passes or fails.
 
     .venv/bin/python benchmarks/bench_callback_parts.py [--calls 2000000] [--repeats 5]
