@@ -73,12 +73,12 @@ __attribute__((target("avx2"), noinline)) static void grid_sums(const PlaneIn* i
                                                                 mjtNum out[6]) {
   const mjtNum *R = in->R, *v = in->v, *w = in->w;
   const v4d zero = {0, 0, 0, 0}, one = zero + 1.0;
-  v4d ks = zero + in->ks;
+  const v4d ks = zero + in->ks, base = zero + (in->g0 + R[8] * g->z0), ry = zero + R[7];
   // per lane: sum over rows i and lane groups of c, x c, x^2 c, y c, x y c, y^2 c
   v4d c0 = zero, c1 = zero, c2 = zero, a = zero, b = zero, e = zero;
   for (int l = 0; l < g->k / 4; l++) {
     v4d y = g->y[l];
-    v4d col = (zero + (in->g0 + R[8] * g->z0)) + (zero + R[7]) * y;  // column part of gap
+    v4d col = base + ry * y;  // column part of gap
     v4d s0 = zero, s1 = zero, s2 = zero;
     for (int i = 0; i < g->k; i++) {
       v4d gap = col + R[6] * g->x[i];
