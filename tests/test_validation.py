@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import subprocess
@@ -108,6 +109,25 @@ def test_sensitivity_tables_give_each_values_verdicts_and_count():
     ax = doc.split("## Across alpha_x")[1].split("## What it does not reproduce")[0]
     assert "| 0 | 28.7 cm/s | yes | yes | yes | yes | yes | no | no | no | no | no | 5 |" in ax
     assert "| 0.022 | 26.8 cm/s | no | yes | yes | yes | yes | yes | yes | no | no | no | 6 |" in ax
+
+
+def test_seed_table_counts_only_rows_that_pass_at_every_seed():
+    """A row whose verdict changes with the seed is named, its failing seeds' numbers
+    given, and left out of the robust count; the seed-0 count stays the headline."""
+    seed0 = _rows([True] * 7 + [False] * 3)
+    seed2 = _rows([True, False] + [True] * 5 + [False] * 3)
+    seed2[1] = dataclasses.replace(seed2[1], result_3d="millet_5.5v: 9 periods")
+    doc = V.markdown(seed0, quick=False, command="c", by_seed={0: seed0, 1: seed0, 2: seed2})
+    assert "**7 of 10 observations pass.**" in doc
+    assert "At every one of seeds 0, 1, 2: **6 of 10** (O2 change with the seed;" in doc
+    table = doc.split("## Across seeds")[1].split("## What it does not reproduce")[0]
+    assert "| 2 | 28.7 cm/s | yes | no | yes | yes | yes | yes | yes | no | no | no | 6 |" in table
+    assert "- O2 fails at seed 2: millet_5.5v: 9 periods" in table
+    missed = doc.split("## What it does not reproduce")[1]
+    assert "- **O2** passes at seed 0 but not at every seed" in missed
+    steady = V.markdown(seed0, quick=False, command="c", by_seed={0: seed0, 1: seed0})
+    assert "At every one of seeds 0, 1: **7 of 10**." in steady and "- O" not in \
+        steady.split("## Across seeds")[1].split("## What")[0]
 
 
 def _scan_of(**per_scale: dict) -> dict:

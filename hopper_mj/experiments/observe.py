@@ -71,17 +71,19 @@ def measure_2d(p: HopperParams, duration_s: float) -> dict[str, Any]:
 
 def measure_all(specs: dict[str, dict[str, Any]], *, duration_s: float,
                 overrides: dict[str, Any] | None = None, progress: bool = True,
-                label: str = "validate", two_d: bool = True
+                label: str = "validate", two_d: bool = True, seed: int = 0
                 ) -> dict[str, dict[str, Any]]:
     """{run: {"params", "3d": measurements, "2d": measurements or None}} of every spec (no
-    2D run for a heightfield bed, or if not ``two_d``)."""
+    2D run for a heightfield bed, or if not ``two_d``); the 3D runs start from ``seed``'s
+    jitter (the 2D model has none)."""
     extra = dict(overrides or {})
-    configs = [{**spec, **extra, "seed": 0,
+    configs = [{**spec, **extra, "seed": seed,
                 "duration_s": min(duration_s, spec.get("duration_s", duration_s))}
                for spec in specs.values()]
     t0 = time.perf_counter()
     if progress:
-        print(f"{label}: {len(configs)} 3D runs of {duration_s:g} s ...", flush=True)
+        print(f"{label}: {len(configs)} 3D runs of {duration_s:g} s"
+              + (f" (seed {seed})" if seed else "") + " ...", flush=True)
     trajs = simulate_many(configs)
     if progress:
         print(f"{label}: 3D done in {time.perf_counter() - t0:.0f} s"

@@ -52,12 +52,16 @@ MOTOR_OFFSET_M = 10e-3
 HOLES = ((2, 1.0e-3), (4, 0.5e-3), (4, 1.0e-3))  # (holes per side, diameter) poked in the base
 HEIGHTFIELD_DURATION_S = 0.8  # grain-resolved beds cost memory: 1 s runs, on a bed
 HEIGHTFIELD_LENGTH_M = 0.5  # that holds 1 s at up to 40 cm/s along
-HEIGHTFIELD_WIDTH_M = 0.4  # and the sideways drift on the roughest grains
+HEIGHTFIELD_WIDTH_M = 0.6  # and the sideways drift on the roughest grains (at seeds 0-2)
 VACUUM_PA = 0.01 * 101325.0  # "1/100-th of an atmosphere" (Sec. 2.1)
 COMMAND = "hopper-mj validate"
 # alpha_x is fitted (the only fitted number): the scorecard is also run across the fit's
 # range, from the Winkler bed's bound 0 (the default) to the fit on MuJoCo's soft contact.
 ALPHA_X_SENSITIVITY = (0.011, 0.022)
+# The start's seeded jitter (1e-3 rad of rotor phase, 1 um of height) is far below what the
+# paper controls, so a verdict that changes with the seed is chance: the scorecard is also
+# run at the stability table's other seeds, and a row is robust only if it passes at each.
+SEEDS = (0, 1, 2)
 DESIGN_FIELDS = ("substrate", "voltage_v", "motor_offset_m", "motor_height_m",
                  "base_holes_per_side", "base_hole_diameter_m",
                  "aero_patches")  # in the sidecar's scan runs
@@ -319,10 +323,11 @@ OBSERVATIONS: tuple[Callable[[dict], Row], ...] = (_o1, _o2, _o3, _o4, _o5, _o6,
 
 
 def scorecard(*, quick: bool = False, overrides: dict[str, Any] | None = None,
-              progress: bool = True) -> list[Row]:
-    """The rows O1-O10 on the default model (with ``overrides``), 2 s runs (quick: 0.6 s)."""
+              progress: bool = True, seed: int = 0) -> list[Row]:
+    """The rows O1-O10 on the default model (with ``overrides``), 2 s runs (quick: 0.6 s),
+    the 3D runs started from ``seed``'s jitter."""
     res = measure_all(_run_specs(), duration_s=QUICK_DURATION_S if quick else DURATION_S,
-                      overrides=overrides, progress=progress)
+                      overrides=overrides, progress=progress, seed=seed)
     return [obs(res) for obs in OBSERVATIONS]
 
 
@@ -399,10 +404,14 @@ def markdown(rows: Sequence[Row], *, quick: bool, command: str,
              sensitivity: dict[float, list[Row]] | None = None,
              alpha_x_sensitivity: dict[float, list[Row]] | None = None,
              fits: Sequence[tuple[str, str]] | None = None,
-             scans: dict[str, dict[str, dict[str, Any]]] | None = None) -> str:
-    """docs/validation.md: the rows, the pass count, what is missed (computed text only)."""
+             scans: dict[str, dict[str, dict[str, Any]]] | None = None,
+             by_seed: dict[int, list[Row]] | None = None) -> str:
+    """docs/validation.md: the rows, the pass count, what is missed (computed text only);
+    ``by_seed`` (seed 0's rows among them) adds the verdicts at each seed."""
     p = HopperParams()
     passed = sum(r.passed for r in rows)
+    fragile = [] if not by_seed else [
+        r.key for i, r in enumerate(rows) if len({rs[i].passed for rs in by_seed.values()}) > 1]
     lines = [
         "# The paper's observations on the default model",
         "",
@@ -418,6 +427,13 @@ def markdown(rows: Sequence[Row], *, quick: bool, command: str,
         "",
         f"**{passed} of {len(rows)} observations pass.**",
         "",
+    ]
+    if by_seed:
+        robust = sum(all(rs[i].passed for rs in by_seed.values()) for i in range(len(rows)))
+        lines += [f"At every one of seeds {', '.join(map(str, sorted(by_seed)))}: **{robust} of "
+                  f"{len(rows)}**" + (f" ({', '.join(fragile)} change with the seed; the "
+                                      "section \"Across seeds\")." if fragile else "."), ""]
+    lines += [
         "| | observation | quantity | criterion | 3D | 2D | pass |",
         "|---|---|---|---|---|---|---|",
     ]
@@ -425,6 +441,22 @@ def markdown(rows: Sequence[Row], *, quick: bool, command: str,
         lines.append(f"| {r.key} | {_cell(r.observation)} ({r.source}) | {_cell(r.quantity)} | "
                      f"{_cell(r.criterion)} | {_cell(r.result_3d)} | {_cell(r.result_2d)} | "
                      f"{'yes' if r.passed else '**no**'} |")
+    if by_seed:
+        lines += ["", "## Across seeds", "",
+                  "The same scorecard from each seed's start (the rotor phase jittered by up "
+                  "to 1e-3 rad and the height by 1 um, far below what the paper controls); "
+                  "O1's speed beside:", ""]
+        lines += _verdict_table(rows, by_seed, ("seed", "O1 speed"),
+                                lambda k: next(r.result_3d for r in by_seed[int(k)]
+                                               if r.key == "O1"))
+        if fragile:
+            lines.append("")
+        for i, key in ((i, r.key) for i, r in enumerate(rows) if r.key in fragile):
+            fails = [k for k in sorted(by_seed) if not by_seed[k][i].passed]
+            lines.append(f"- {key} fails at seed {fails[0]}: {by_seed[fails[0]][i].result_3d}"
+                         if len(fails) == 1 else f"- {key} fails at seeds "
+                         + ", ".join(map(str, fails)) + ": "
+                         + "; ".join(f"seed {k}: {by_seed[k][i].result_3d}" for k in fails))
     if sensitivity:
         lines += ["", "## Across the bed's plausible stiffness", "",
                   "The same scorecard with the bed's shear-wave speed V_s at the ends of its "
@@ -461,6 +493,10 @@ def markdown(rows: Sequence[Row], *, quick: bool, command: str,
     for r in missed:
         lines.append(f"- **{r.key}** ({r.observation}): wanted {r.criterion}; the 3D model "
                      f"gives {r.result_3d} (2D: {r.result_2d}).")
+    for key in fragile:
+        if key not in {r.key for r in missed}:
+            lines.append(f"- **{key}** passes at seed 0 but not at every seed (\"Across "
+                         "seeds\").")
     lines.append("")
     return "\n".join(lines)
 
@@ -492,8 +528,9 @@ def write_scorecard(out_dir: str | Path = "docs", *, quick: bool = False, force:
     check_outputs([path], overwrite=force)
     t0 = time.perf_counter()
     rows = scorecard(quick=quick, progress=progress)
-    sens, sens_alpha_x, fits, scans = None, None, None, None
+    sens, sens_alpha_x, fits, scans, by_seed = None, None, None, None, None
     if not quick:
+        by_seed = {s: rows if s == 0 else scorecard(progress=progress, seed=s) for s in SEEDS}
         fits = alpha_x_fits()
         scans = {"bed": gait_scans.bed_stiffness_scan(progress=progress),
                  "patches": gait_scans.patch_scan(progress=progress),
@@ -511,11 +548,13 @@ def write_scorecard(out_dir: str | Path = "docs", *, quick: bool = False, force:
     out.mkdir(parents=True, exist_ok=True)
     atomic_write_bytes(path, markdown(rows, quick=quick, command=command, sensitivity=sens,
                                       alpha_x_sensitivity=sens_alpha_x, fits=fits,
-                                      scans=scans).encode())
+                                      scans=scans, by_seed=by_seed).encode())
     write_sidecar(path, {"command": command, "quick": quick,
                          "wall_s": time.perf_counter() - t0, **provenance(),
                          "rows": [dataclasses.asdict(r) for r in rows],
                          "alpha_x_fits": fits,
+                         "seeds": {str(k): [dataclasses.asdict(r) for r in rs]
+                                   for k, rs in (by_seed or {}).items()},
                          "gait_scans": None if scans is None else {
                              "suction_scales": gait_scans.SUCTION_SCALES,
                              "suction_verdicts_3d": gait_scans.verdicts(scans["suction"], "3d"),
