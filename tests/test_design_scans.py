@@ -55,6 +55,37 @@ def test_venting_verdicts_tell_faster_slower_and_flipping_bases():
     assert "Faster than the flat base: 2 of 3; flipping: 1; slower without flipping: b." in text
 
 
+def test_venting_seed_lines_keep_only_verdicts_that_hold_at_every_seed():
+    """A base faster and steady at one seed but flipping at another is named with its
+    per-seed speeds and tilts and is not counted; the strong-film count uses alpha_z."""
+    def scan(c_tilt: float) -> dict:
+        return {"flat": _run(5.0, 1.0, 0, 0.0), "a": _run(6.0, 1.0, 1, 0.5e-3),
+                "c": _run(9.0, c_tilt, 4, 1e-3)}
+
+    by_seed = {0: scan(1.0), 1: scan(1.0), 2: scan(D.FLIP_DEG + 10)}
+    text = D.venting_markdown(by_seed[0], by_seed)
+    assert ("- At every one of seeds 0, 1, 2 (flat: 5.0/5.0/5.0 cm/s): faster than the flat "
+            "base without flipping, 1 of 2; the verdict changes with the seed for c "
+            "(9.0/9.0/9.0 cm/s, largest tilt 1/1/55 deg).") in text
+    strong = sum(_holed(n, d).resolved_alpha_z >= D.STEADY_ALPHA_Z
+                 for n, d in ((1, 0.5e-3), (4, 1e-3)))
+    assert _holed(1, 0.5e-3).resolved_alpha_z >= D.STEADY_ALPHA_Z
+    assert f"faster without flipping at every seed, 1 of {strong}." in text
+
+
+def test_placement_seed_line_names_placements_faster_at_every_seed():
+    def scan(fast: float) -> dict:
+        return {k: {"3d": {"speed_cm_s": v, "tilt_amplitude_deg": 0.5, "hops_per_period": 1.0,
+                           "period1_periods": 10, "yaw_drift_deg": 0.0}}
+                for k, v in (("centred", 10.0), ("up", 8.0), ("along", fast))}
+
+    by_seed = {0: scan(12.0), 1: scan(11.0), 2: scan(9.0)}
+    assert "at every one of seeds 0, 1, 2: none." in D.placement_markdown(by_seed[0], by_seed)
+    by_seed[2] = scan(10.5)
+    assert ("at every one of seeds 0, 1, 2: along (1.05-1.20 x)."
+            in D.placement_markdown(by_seed[0], by_seed))
+
+
 def test_placement_scans_centred_run_is_the_scorecards_poppy_run():
     """The scan's centred motor (offset 0, rise 0) is the scorecard's poppy seeds at 5.5 V."""
     scan = D.placement_scan(duration_s=0.3, progress=False)

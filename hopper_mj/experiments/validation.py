@@ -387,7 +387,7 @@ def _cell(s: str) -> str:
     return s.replace("|", "/")
 
 
-def _verdict_table(rows: Sequence[Row], by_value: dict[float, list[Row]],
+def _verdict_table(rows: Sequence[Row], by_value: dict[float, list[Row]] | dict[int, list[Row]],
                    heads: tuple[str, str], second: Callable[[float], str]) -> list[str]:
     """One line per value of a varied parameter: the value, one more cell, every
     observation's verdict and the count passed."""
@@ -405,9 +405,11 @@ def markdown(rows: Sequence[Row], *, quick: bool, command: str,
              alpha_x_sensitivity: dict[float, list[Row]] | None = None,
              fits: Sequence[tuple[str, str]] | None = None,
              scans: dict[str, dict[str, dict[str, Any]]] | None = None,
-             by_seed: dict[int, list[Row]] | None = None) -> str:
+             by_seed: dict[int, list[Row]] | None = None,
+             design_seeds: dict[str, dict[int, dict[str, Any]]] | None = None) -> str:
     """docs/validation.md: the rows, the pass count, what is missed (computed text only);
-    ``by_seed`` (seed 0's rows among them) adds the verdicts at each seed."""
+    ``by_seed`` (seed 0's rows among them) adds the verdicts at each seed, ``design_seeds``
+    the design scans' ("venting", "placement") from each seed."""
     p = HopperParams()
     passed = sum(r.passed for r in rows)
     fragile = [] if not by_seed else [
@@ -484,8 +486,10 @@ def markdown(rows: Sequence[Row], *, quick: bool, command: str,
                   gait_scans.patch_markdown(scans["patches"]).rstrip(), "",
                   gait_scans.suction_markdown(scans["suction"]).rstrip(), "",
                   gait_scans.motor_markdown(scans["motor"]).rstrip(), "",
-                  design_scans.venting_markdown(scans["venting"]).rstrip(), "",
-                  design_scans.placement_markdown(scans["placement"]).rstrip()]
+                  design_scans.venting_markdown(
+                      scans["venting"], (design_seeds or {}).get("venting")).rstrip(), "",
+                  design_scans.placement_markdown(
+                      scans["placement"], (design_seeds or {}).get("placement")).rstrip()]
     lines += ["", "## What it does not reproduce", ""]
     missed = [r for r in rows if not r.passed]
     if not missed:
@@ -528,7 +532,7 @@ def write_scorecard(out_dir: str | Path = "docs", *, quick: bool = False, force:
     check_outputs([path], overwrite=force)
     t0 = time.perf_counter()
     rows = scorecard(quick=quick, progress=progress)
-    sens, sens_alpha_x, fits, scans, by_seed = None, None, None, None, None
+    sens, sens_alpha_x, fits, scans, by_seed, design_seeds = None, None, None, None, None, None
     if not quick:
         by_seed = {s: rows if s == 0 else scorecard(progress=progress, seed=s) for s in SEEDS}
         fits = alpha_x_fits()
@@ -538,6 +542,10 @@ def write_scorecard(out_dir: str | Path = "docs", *, quick: bool = False, force:
                  "motor": gait_scans.motor_scan(progress=progress),
                  "venting": design_scans.venting_scan(progress=progress),
                  "placement": design_scans.placement_scan(progress=progress)}
+        design_seeds = {name: {s: scans[name] if s == 0 else scan(progress=progress, seed=s)
+                               for s in SEEDS}
+                        for name, scan in (("venting", design_scans.venting_scan),
+                                           ("placement", design_scans.placement_scan))}
         sens = {v: scorecard(quick=quick, progress=progress,
                              overrides={"bed_shear_wave_speed_m_s": v})
                 for v in compliance.SHEAR_WAVE_SPEED_RANGE_M_S}
@@ -548,13 +556,17 @@ def write_scorecard(out_dir: str | Path = "docs", *, quick: bool = False, force:
     out.mkdir(parents=True, exist_ok=True)
     atomic_write_bytes(path, markdown(rows, quick=quick, command=command, sensitivity=sens,
                                       alpha_x_sensitivity=sens_alpha_x, fits=fits,
-                                      scans=scans, by_seed=by_seed).encode())
+                                      scans=scans, by_seed=by_seed,
+                                      design_seeds=design_seeds).encode())
     write_sidecar(path, {"command": command, "quick": quick,
                          "wall_s": time.perf_counter() - t0, **provenance(),
                          "rows": [dataclasses.asdict(r) for r in rows],
                          "alpha_x_fits": fits,
                          "seeds": {str(k): [dataclasses.asdict(r) for r in rs]
                                    for k, rs in (by_seed or {}).items()},
+                         "design_seeds": {name: {str(k): {n: r["3d"] for n, r in res.items()}
+                                                 for k, res in per_seed.items()}
+                                          for name, per_seed in (design_seeds or {}).items()},
                          "gait_scans": None if scans is None else {
                              "suction_scales": gait_scans.SUCTION_SCALES,
                              "suction_verdicts_3d": gait_scans.verdicts(scans["suction"], "3d"),
