@@ -1,0 +1,161 @@
+"""Does the suction's patch-wise locality over-damp the platform's tilt? (issue 12: a trial)
+
+    .venv/bin/python benchmarks/tilt_film_trial.py [--duration-s 2] [--out FILE.md]
+
+The model applies Eq. (z3) patch by patch: each patch of the base feels the whole base's
+suction per unit area times its own vertical speed. That is exact for heave (the patches
+sum to the 2D model's force) but not for tilt, where the air under the descending half
+flows to the rising half, a shorter path than to the edges or down through the bed:
+
+- in the squeeze film (the law's z^-3 tail, gaps above h), the Reynolds equation
+  del^2 p = 12 mu z'(x, y) / z^3 with p = 0 at the edges gives a square plate's tilt torque
+  T = 12 kappa_t mu L^6 theta' / z^3 (kappa_t the unit square's integral -int x psi,
+  del^2 psi = x; computed below), against the local law's (12 kappa_z / 12) mu L^6 theta' / z^3
+  (its heave coefficient 12 kappa_z = 0.4217, Griffin, Richardson & Yamanami 1966, times the
+  base's second moment L^4 / 12): the film's tilt damping is beta_film = 12 kappa_t /
+  kappa_z of the law's;
+- through the bed (Darcy flow in a half-space, gaps below h; the paper's Sec. 3.1 with p = 0
+  on the open surface around the base): the surface's inflow speed is (kappa / mu) times
+  the half-Laplacian (-Delta)^(1/2) of the pressure under the base, so on a disc of radius
+  R (Dyda, Fract. Calc. Appl. Anal. 15, 536 (2012): (-Delta)^(1/2) [(1 - r^2)^(1/2) P] =
+  2 Gamma(3/2) Gamma(3/2 + l) / Gamma(1 + l) P for P harmonic of degree l) heave gives
+  p = (2 / pi) (mu / kappa) v (R^2 - r^2)^(1/2), F = (4/3) (mu / kappa) R^3 v (the paper's
+  estimate has ~1.2), and tilt p = (4 / (3 pi)) (mu / kappa) theta' x (R^2 - r^2)^(1/2),
+  T = (8/45) (mu / kappa) R^5 theta', against the local law's F / (pi R^2) int x^2 dA =
+  (1/3) (mu / kappa) R^5 theta': beta_bed = 8/15. (The same disc's film gives 1/3, the
+  square's 0.330 below.)
+
+The trial scales the part of the suction that the platform's rotation makes (the law's patch
+forces at the patches' rotational velocities w x r alone; the law is linear in the velocity)
+by beta, i.e. adds (beta - 1) times that wrench, evaluated at each step's start and held
+through its RK4 stages, as qfrc_applied. beta = 1 is the default model; beta_bed and
+beta_film are the two paths' shares, and "by path" gives each path its own (path_factor).
+Free joint, the default (Winkler) bed, seeds 0-2. Prints, per case, the speed, the longest
+one-period run and its highest hop (O2: >= 10 periods within 2 A), the longest two-period
+run (O4 on cornmeal at 3 V), hops per period and the tilt amplitude (O5: below 1 deg).
+Touchdowns from the Winkler bed's points (any point below the plane), so runs can differ by
+a period from the scorecard's recorder.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import mujoco
+import numpy as np
+from air_inertia_trial import square_integrals
+from trial_common import finish, parse_args, step_gait
+
+import hopper_mj
+from hopper_mj.physics import aero
+from hopper_mj.physics.params import HopperParams
+from hopper_mj.physics.surface import height_above_bed_m
+
+BETA_BED = 8.0 / 15.0  # the Darcy half-space's tilt share on a disc (docstring)
+SEEDS = (0, 1, 2)
+CASES: tuple[tuple[str, str, float, dict[str, Any]], ...] = (
+    # (label, substrate, voltage_v, further overrides)
+    ("poppy 5.5 V", "poppy", 5.5, {}), ("millet 5.5 V", "millet", 5.5, {}),
+    ("cornmeal 3 V", "cornmeal", 3.0, {}),
+    ("poppy 5.5 V, motor +10 mm along", "poppy", 5.5, {"motor_offset_m": (10e-3, 0.0)}))
+
+
+def path_factor(gap_a: np.ndarray, h: float, beta_bed: float, beta_film: float) -> np.ndarray:
+    """The rotation's share per patch when the bed's and the film's paths are scaled apart:
+    the law's 1 / alpha = (1 + (z/h)^3) / alpha_0 becomes (1 / beta_bed + (z/h)^3 /
+    beta_film) / alpha_0, so beta_bed at contact and beta_film far above h."""
+    s = (np.maximum(gap_a, 0.0) / h) ** 3
+    return (1.0 + s) / (1.0 / beta_bed + s / beta_film)
+
+
+def run_case(substrate: str, voltage_v: float, overrides: dict[str, Any],
+             beta: float | tuple[float, float], *, duration_s: float, seed: int
+             ) -> dict[str, Any]:
+    """One 3D run with the rotation's suction scaled by beta (1: the default model), or
+    with beta = (beta_bed, beta_film) by path_factor patch by patch."""
+    p = HopperParams(substrate=substrate, voltage_v=voltage_v, **overrides)
+    hop = hopper_mj.Hopper(p, seed=seed)
+    m, d = hop.model, hop.data
+    law = aero.law_of(m)
+    assert law is not None and law.winkler is not None, "the trial needs the Winkler bed"
+    body = law.body_id
+    pts = law.winkler.points[:, :3].T  # (3, m) platform frame
+    n = int(round(duration_s / m.opt.timestep))
+    omega, a = p.omega_rad_s, p.amplitude_m
+    tau, gap_a, x_m, pitch = (np.empty(n) for _ in range(4))
+    contact = np.empty(n, dtype=bool)
+    vel6, zero = np.empty(6), np.zeros(3)
+    with hop.suction():
+        for i in range(n):
+            d.qfrc_applied[:] = 0.0
+            if beta != 1.0:
+                mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_XBODY, body, vel6, 0)
+                xpos, xmat = d.xpos[body], d.xmat[body].reshape(3, 3)
+                r, f = law.patch_forces(xpos, xmat, zero, vel6[:3])  # rotation's part alone
+                if isinstance(beta, tuple):
+                    gap = height_above_bed_m(law.bed, (r + xpos[:, None]).T) / a
+                    f = f * (path_factor(gap, law.h, *beta) - 1.0)
+                else:
+                    f = f * (beta - 1.0)
+                force = f.sum(axis=1)
+                torque = np.cross(r.T, f.T).sum(axis=0)
+                mujoco.mj_applyFT(m, d, force, torque, xpos, body, d.qfrc_applied)
+            hop.step()  # raises SimulationDiverged, naming the time, if it goes unstable
+            xmat = d.xmat[body].reshape(3, 3)
+            lowest = d.xpos[body][2] + float((xmat[2] @ pts).min())
+            tau[i], gap_a[i], x_m[i] = omega * d.time, hop.gap_m / a, d.qpos[0]
+            pitch[i], contact[i] = hop.pitch_rad, lowest < law.bed.height_m
+    return step_gait(tau, gap_a, x_m, pitch, contact, omega)
+
+
+def beta_label(beta: float | tuple[float, float]) -> str:
+    return (f"{beta:.3g}" if not isinstance(beta, tuple)
+            else f"by path ({beta[0]:.3g} bed, {beta[1]:.3g} film)")
+
+
+def markdown(rows: list[dict[str, Any]], beta_film: float, duration_s: float,
+             command: str) -> str:
+    head = (f"# The suction's tilt damping: a trial\n\nGenerated by `{command}` (method in its "
+            "docstring); the reading is in docs/validation_reading.md.\n\n"
+            f"beta_bed = {BETA_BED:.3f}, beta_film = {beta_film:.3f}; {duration_s:g} s, free "
+            f"joint, the default bed, seeds {', '.join(map(str, SEEDS))} (per seed, "
+            "separated by /). beta = 1 is the default model.\n\n"
+            "| case | beta | speed (cm/s) | one-period run (periods) | its highest hop (A) | "
+            "two-period run | hops per period | tilt (deg) |\n" + "|---" * 8 + "|\n")
+
+    def per_seed(r: dict[str, Any], key: str, fmt: str) -> str:
+        return "/".join(format(s[key], fmt) for s in r["seeds"])
+
+    lines = [f"| {r['case']} | {beta_label(r['beta'])} | {per_seed(r, 'speed_cm_s', '.1f')} | "
+             f"{per_seed(r, 'period1_periods', 'd')} | "
+             f"{per_seed(r, 'period1_max_apex_a', '.2f')} | "
+             f"{per_seed(r, 'period2_periods', 'd')} | {per_seed(r, 'hops_per_period', '.2f')} | "
+             f"{per_seed(r, 'tilt_deg', '.2f')} |" for r in rows]
+    return head + "\n".join(lines) + "\n"
+
+
+def main(argv: list[str] | None = None) -> None:
+    args = parse_args(__doc__, argv)
+    kappa_z, kappa_t = square_integrals()
+    beta_film = 12.0 * kappa_t / kappa_z
+    betas: tuple[float | tuple[float, float], ...] = (1.0, BETA_BED, beta_film,
+                                                       (BETA_BED, beta_film))
+    rows = []
+    for label, substrate, voltage_v, overrides in CASES:
+        for beta in betas:
+            t0 = time.perf_counter()
+            seeds = [run_case(substrate, voltage_v, overrides, beta,
+                              duration_s=args.duration_s, seed=s) for s in SEEDS]
+            rows.append({"case": label, "beta": beta, "seeds": seeds})
+            print(f"  {label}, beta {beta_label(beta)}: one-period "
+                  f"{[s['period1_periods'] for s in seeds]}, tilt "
+                  f"{[round(s['tilt_deg'], 2) for s in seeds]}, "
+                  f"{time.perf_counter() - t0:.1f} s", flush=True)
+    command = "python benchmarks/tilt_film_trial.py" + (f" --out {args.out}" if args.out
+                                                        else "")
+    finish(markdown(rows, beta_film, args.duration_s, command), args.out)
+
+
+if __name__ == "__main__":
+    main()
