@@ -36,7 +36,7 @@ from typing import Any
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spl
-from trial_common import SOFT_CONTACT, finish, parse_args, step_gait
+from trial_common import SOFT_CONTACT, command_line, finish, parse_args, step_gait
 
 import hopper_mj
 from hopper_mj.physics.params import HopperParams
@@ -131,8 +131,7 @@ def main(argv: list[str] | None = None) -> None:
         rows.append(run_case(*case, duration_s=args.duration_s, kappa=kappa))
         print(f"  {case}: {rows[-1]['period1_periods']} one-period, "
               f"{time.perf_counter() - t0:.1f} s", flush=True)
-    command = "python benchmarks/air_inertia_trial.py" + (f" --out {args.out}" if args.out
-                                                          else "")
+    command = command_line("air_inertia_trial", args.out)
     finish(markdown(rows, kappa, args.duration_s, command), args.out)
 
 

@@ -54,7 +54,7 @@ from typing import Any
 
 import mujoco
 import numpy as np
-from trial_common import SOFT_CONTACT, finish, parse_args, step_gait
+from trial_common import SOFT_CONTACT, command_line, finish, parse_args, step_gait
 
 import hopper_mj
 from hopper_mj.engine.trajectory import TRANSIENT_TAU
@@ -428,8 +428,7 @@ def main(argv: list[str] | None = None) -> None:
                                                                 impedance=imp)["mj_heave"],
                        "sinkage_ratio": load_sinkage_ratio(centre["v_s"], imp)}
                       for imp in (None, *IMPEDANCES)]
-    command = "python benchmarks/contact_distribution_trial.py" + (
-        f" --out {args.out}" if args.out else "")
+    command = command_line("contact_distribution_trial", args.out)
     finish(markdown(modes, checked, runs["census"], runs["changed"], impedance_rest,
                     runs["impedance"], args.duration_s, command), args.out)
 

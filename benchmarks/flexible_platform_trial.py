@@ -48,7 +48,7 @@ from typing import Any
 
 import mujoco
 import numpy as np
-from trial_common import finish, parse_args, step_gait
+from trial_common import command_line, finish, parse_args, step_gait
 
 from hopper_core.validate import check_real
 from hopper_mj.engine.stepper import base_gap_m
@@ -351,8 +351,7 @@ def main(argv: list[str] | None = None) -> None:
         rows.append(r)
         print(f"  offset {1e3 * x:+g} mm, E {e}, loss factor {eta:g}: {r['speed_cm_s']:.1f} "
               f"cm/s, dt {r['dt']:.2g}, {time.perf_counter() - t0:.0f} s", flush=True)
-    command = "python benchmarks/flexible_platform_trial.py" + (f" --out {args.out}"
-                                                               if args.out else "")
+    command = command_line("flexible_platform_trial", args.out)
     finish(markdown(rows, args.duration_s, command), args.out)
 
 

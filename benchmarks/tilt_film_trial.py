@@ -45,7 +45,7 @@ from typing import Any
 import mujoco
 import numpy as np
 from air_inertia_trial import square_integrals
-from trial_common import finish, parse_args, step_gait
+from trial_common import command_line, finish, parse_args, step_gait
 
 import hopper_mj
 from hopper_mj.physics import aero
@@ -152,8 +152,7 @@ def main(argv: list[str] | None = None) -> None:
                   f"{[s['period1_periods'] for s in seeds]}, tilt "
                   f"{[round(s['tilt_deg'], 2) for s in seeds]}, "
                   f"{time.perf_counter() - t0:.1f} s", flush=True)
-    command = "python benchmarks/tilt_film_trial.py" + (f" --out {args.out}" if args.out
-                                                        else "")
+    command = command_line("tilt_film_trial", args.out)
     finish(markdown(rows, beta_film, args.duration_s, command), args.out)
 
 

@@ -45,6 +45,11 @@ def step_gait(tau: np.ndarray, gap_a: np.ndarray, x_m: np.ndarray, pitch_rad: np
             "tilt_deg": math.degrees(math.sqrt(2.0 * np.mean(pitch_rad[late] ** 2)))}
 
 
+def command_line(script: str, out: str | None) -> str:
+    """The command a trial's document names: ``python benchmarks/<script>.py [--out OUT]``."""
+    return f"python benchmarks/{script}.py" + (f" --out {out}" if out else "")
+
+
 def finish(text: str, out: str | None) -> None:
     """Print the table and, with ``out``, write it (atomically)."""
     print(text)

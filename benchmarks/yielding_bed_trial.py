@@ -56,7 +56,7 @@ from typing import Any, NamedTuple
 
 import mujoco
 import numpy as np
-from trial_common import SOFT_CONTACT, finish, parse_args, step_gait
+from trial_common import SOFT_CONTACT, command_line, finish, parse_args, step_gait
 
 import hopper_mj
 from hopper_core.validate import check_int, check_real
@@ -422,8 +422,7 @@ def main(argv: list[str] | None = None) -> None:
         print(f"  {sub} {volts:g} V, V_s {v_s:g}, seed {seed}, {law or 'defaults'}: "
               f"{r['period1_periods']} one-period, {time.perf_counter() - t0:.1f} s", flush=True)
     fits = alpha_x_for_o1(tables[0][1], args.duration_s)
-    command = "python benchmarks/yielding_bed_trial.py" + (f" --out {args.out}"
-                                                          if args.out else "")
+    command = command_line("yielding_bed_trial", args.out)
     finish(markdown(tables, fits, args.duration_s, command), args.out)
 
 

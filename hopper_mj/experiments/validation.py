@@ -453,7 +453,9 @@ def markdown(rows: Sequence[Row], *, quick: bool, command: str,
                                                if r.key == "O1"))
         if fragile:
             lines.append("")
-        for i, key in ((i, r.key) for i, r in enumerate(rows) if r.key in fragile):
+        for i, key in enumerate(r.key for r in rows):
+            if key not in fragile:
+                continue
             fails = [k for k in sorted(by_seed) if not by_seed[k][i].passed]
             lines.append(f"- {key} fails at seed {fails[0]}: {by_seed[fails[0]][i].result_3d}"
                          if len(fails) == 1 else f"- {key} fails at seeds "
@@ -497,10 +499,10 @@ def markdown(rows: Sequence[Row], *, quick: bool, command: str,
     for r in missed:
         lines.append(f"- **{r.key}** ({r.observation}): wanted {r.criterion}; the 3D model "
                      f"gives {r.result_3d} (2D: {r.result_2d}).")
-    for key in fragile:
-        if key not in {r.key for r in missed}:
-            lines.append(f"- **{key}** passes at seed 0 but not at every seed (\"Across "
-                         "seeds\").")
+    missed_keys = {r.key for r in missed}
+    for key in (k for k in fragile if k not in missed_keys):
+        lines.append(f"- **{key}** passes at seed 0 but not at every seed (\"Across "
+                     "seeds\").")
     lines.append("")
     return "\n".join(lines)
 
