@@ -7,9 +7,9 @@ parameters that made it.
 
 from __future__ import annotations
 
+import argparse
 import json
 import os
-import sys
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
@@ -188,6 +188,16 @@ def write_all(out_dir: str | Path = DEFAULT_OUT_DIR) -> list[Path]:
             fig_speed_map(out)]
 
 
-if __name__ == "__main__":
-    for path in write_all(sys.argv[1] if len(sys.argv) > 1 else DEFAULT_OUT_DIR):
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description="Write the reduced model's figures (PNG + JSON).")
+    ap.add_argument("out_dir", nargs="?", default=str(DEFAULT_OUT_DIR),
+                    help=f"directory for the figures (default {DEFAULT_OUT_DIR})")
+    args = ap.parse_args(argv)
+    if Path(args.out_dir).exists() and not Path(args.out_dir).is_dir():
+        ap.error(f"out_dir {args.out_dir!r} is a file: give a directory")
+    for path in write_all(args.out_dir):
         print(path)
+
+
+if __name__ == "__main__":
+    main()

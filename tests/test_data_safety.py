@@ -139,6 +139,25 @@ def test_reduced_figures_name_sidecars_like_io(tmp_path):
     assert io.sidecar_path(png).is_file() and not png.with_suffix(".json").exists()
 
 
+@pytest.mark.parametrize("module", ["reduced.figures", "hopper_mj.experiments.showcase"])
+def test_picture_scripts_take_help_and_refuse_a_file_as_their_directory(module, tmp_path,
+                                                                        monkeypatch, capsys):
+    """`python -m reduced.figures --help` once made a directory named '--help' and filled it."""
+    import importlib
+
+    script = importlib.import_module(module)
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(SystemExit) as done:
+        script.main(["--help"])
+    assert done.value.code == 0 and "out_dir" in capsys.readouterr().out
+    (tmp_path / "afile").write_bytes(b"kept")
+    with pytest.raises(SystemExit) as refused:
+        script.main(["afile"])
+    assert refused.value.code == 2 and "is a file" in capsys.readouterr().err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["afile"]
+    assert (tmp_path / "afile").read_bytes() == b"kept"
+
+
 def test_nothing_is_written_onto_another_outputs_sidecar(tmp_path):
     (tmp_path / "x.png").write_bytes(b"image")
     side = tmp_path / "x.png.json"

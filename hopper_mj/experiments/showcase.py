@@ -5,8 +5,8 @@ x-z path figure beside the 2D model's. Rerun with
 
 from __future__ import annotations
 
+import argparse
 import os
-import sys
 from pathlib import Path
 
 import reduced
@@ -42,6 +42,16 @@ def showcase(out_dir: str | os.PathLike = DEFAULT_DIR, *, seed: int = 0,
     ]
 
 
-if __name__ == "__main__":
-    for p in showcase(sys.argv[1] if len(sys.argv) > 1 else DEFAULT_DIR):
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("out_dir", nargs="?", default=str(DEFAULT_DIR),
+                    help=f"directory for the pictures (default {DEFAULT_DIR})")
+    args = ap.parse_args(argv)
+    if Path(args.out_dir).exists() and not Path(args.out_dir).is_dir():
+        ap.error(f"out_dir {args.out_dir!r} is a file: give a directory")
+    for p in showcase(args.out_dir):
         print(p, f"{p.stat().st_size / 1024:.0f} KB")
+
+
+if __name__ == "__main__":
+    main()
