@@ -2,13 +2,27 @@
 
 from __future__ import annotations
 
+import argparse
 import dataclasses
 import math
+import os
 import types
 import typing
 from collections.abc import Mapping
 from numbers import Real
 from typing import Any
+
+
+def parse_out_dir(description: str, default: str, argv: list[str] | None) -> str:
+    """The one optional argument of a script that writes pictures: ``out_dir`` (``default``
+    if not given); ``--help`` prints usage, and an existing file is refused in one line."""
+    ap = argparse.ArgumentParser(description=description)
+    ap.add_argument("out_dir", nargs="?", default=default,
+                    help=f"directory for the pictures (default {default})")
+    out_dir = ap.parse_args(argv).out_dir
+    if os.path.exists(out_dir) and not os.path.isdir(out_dir):
+        ap.error(f"out_dir {out_dir!r} is a file: give a directory")
+    return str(out_dir)
 
 
 def check_real(

@@ -7,7 +7,6 @@ parameters that made it.
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import tempfile
@@ -22,6 +21,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from hopper_core import notation  # noqa: E402
+from hopper_core.validate import parse_out_dir  # noqa: E402
 from reduced.integrate import simulate  # noqa: E402
 from reduced.params import ReducedParams  # noqa: E402
 from reduced.sweep import sweep  # noqa: E402
@@ -189,13 +189,8 @@ def write_all(out_dir: str | Path = DEFAULT_OUT_DIR) -> list[Path]:
 
 
 def main(argv: list[str] | None = None) -> None:
-    ap = argparse.ArgumentParser(description="Write the reduced model's figures (PNG + JSON).")
-    ap.add_argument("out_dir", nargs="?", default=str(DEFAULT_OUT_DIR),
-                    help=f"directory for the figures (default {DEFAULT_OUT_DIR})")
-    args = ap.parse_args(argv)
-    if Path(args.out_dir).exists() and not Path(args.out_dir).is_dir():
-        ap.error(f"out_dir {args.out_dir!r} is a file: give a directory")
-    for path in write_all(args.out_dir):
+    for path in write_all(parse_out_dir("Write the reduced model's figures (PNG + JSON).",
+                                        str(DEFAULT_OUT_DIR), argv)):
         print(path)
 
 

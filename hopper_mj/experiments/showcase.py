@@ -5,11 +5,11 @@ x-z path figure beside the 2D model's. Rerun with
 
 from __future__ import annotations
 
-import argparse
 import os
 from pathlib import Path
 
 import reduced
+from hopper_core.validate import parse_out_dir
 from hopper_mj.engine.runner import simulate
 from hopper_mj.experiments.crosscheck.mapping import reduced_params_for
 from hopper_mj.render import exposure, figures, videos
@@ -43,13 +43,8 @@ def showcase(out_dir: str | os.PathLike = DEFAULT_DIR, *, seed: int = 0,
 
 
 def main(argv: list[str] | None = None) -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("out_dir", nargs="?", default=str(DEFAULT_DIR),
-                    help=f"directory for the pictures (default {DEFAULT_DIR})")
-    args = ap.parse_args(argv)
-    if Path(args.out_dir).exists() and not Path(args.out_dir).is_dir():
-        ap.error(f"out_dir {args.out_dir!r} is a file: give a directory")
-    for p in showcase(args.out_dir):
+    out_dir = parse_out_dir(__doc__.splitlines()[0], str(DEFAULT_DIR), argv)
+    for p in showcase(out_dir):
         print(p, f"{p.stat().st_size / 1024:.0f} KB")
 
 
