@@ -33,6 +33,7 @@ from __future__ import annotations
 import time
 from typing import Any
 
+import mujoco
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spl
@@ -67,40 +68,55 @@ def square_integrals(n: int = 120) -> tuple[float, float]:
     return float(-phi.sum() * dx**2), float(-(psi * xx).sum() * dx**2)
 
 
+class AddedAir:
+    """The air's added masses on a free platform's model, set before each step from the gap
+    at the step's start (the module docstring's method); ``strength`` 0 adds nothing."""
+
+    def __init__(self, p: HopperParams, model: mujoco.MjModel, strength: float, floor_a: float,
+                 kappa: tuple[float, float]) -> None:
+        lx, wy = p.platform_length_m, p.platform_width_m
+        self.kz = strength * kappa[0] * AIR_DENSITY_KG_M3 * lx**2 * wy**2  # m_a = kz / g
+        self.kt = strength * kappa[1] * AIR_DENSITY_KG_M3 * lx**3 * wy**3  # I_a = kt / g
+        self.floor_m = floor_a * p.amplitude_m
+        self.armature = model.dof_armature.copy()
+
+    def apply(self, model: mujoco.MjModel, data: mujoco.MjData, gap_m: float) -> None:
+        """Set the armature for ``gap_m`` and add the velocity forces to qfrc_applied."""
+        kz, kt = self.kz, self.kt
+        g = max(gap_m, 0.0) + self.floor_m
+        model.dof_armature[DOF_Z] = self.armature[DOF_Z] + kz / g
+        model.dof_armature[DOF_ROLL] = self.armature[DOF_ROLL] + kt / g
+        model.dof_armature[DOF_PITCH] = self.armature[DOF_PITCH] + kt / g
+        if gap_m > 0.0:  # the velocity forces, where the masses vary (above the floor)
+            f = data.qfrc_applied
+            vz, wx, wyr = data.qvel[DOF_Z], data.qvel[DOF_ROLL], data.qvel[DOF_PITCH]
+            f[DOF_Z] += 0.5 * (kz * vz**2 - kt * (wx**2 + wyr**2)) / g**2
+            f[DOF_ROLL] += kt * vz * wx / g**2
+            f[DOF_PITCH] += kt * vz * wyr / g**2
+
+
 def run_case(substrate: str, voltage_v: float, strength: float, floor_a: float, *,
              duration_s: float, kappa: tuple[float, float], seed: int = 0) -> dict[str, Any]:
     """One 3D run with the added masses (strength 0: the default model), measured."""
     p = HopperParams(substrate=substrate, voltage_v=voltage_v, **SOFT_CONTACT)
     hop = hopper_mj.Hopper(p, seed=seed)
     m, d = hop.model, hop.data
-    a, lx, wy = p.amplitude_m, p.platform_length_m, p.platform_width_m
-    kz = strength * kappa[0] * AIR_DENSITY_KG_M3 * lx**2 * wy**2  # m_a = kz / g
-    kt = strength * kappa[1] * AIR_DENSITY_KG_M3 * lx**3 * wy**3  # I_a = kt / g
-    armature = m.dof_armature.copy()
+    air = AddedAir(p, m, strength, floor_a, kappa)
     n = int(round(duration_s / m.opt.timestep))
-    omega = p.omega_rad_s
+    omega, a = p.omega_rad_s, p.amplitude_m
     tau, gap_a, x_m, pitch = (np.empty(n) for _ in range(4))
     contact = np.empty(n, dtype=bool)
     with hop.suction():
         gap = hop.gap_m
         for i in range(n):
-            g = max(gap, 0.0) + floor_a * a
-            m.dof_armature[DOF_Z] = armature[DOF_Z] + kz / g
-            m.dof_armature[DOF_ROLL] = armature[DOF_ROLL] + kt / g
-            m.dof_armature[DOF_PITCH] = armature[DOF_PITCH] + kt / g
-            f = d.qfrc_applied
-            f[:] = 0.0
-            if gap > 0.0:  # the velocity forces, where the masses vary (above the floor)
-                vz, wx, wyr = d.qvel[DOF_Z], d.qvel[DOF_ROLL], d.qvel[DOF_PITCH]
-                f[DOF_Z] = 0.5 * (kz * vz**2 - kt * (wx**2 + wyr**2)) / g**2
-                f[DOF_ROLL] = kt * vz * wx / g**2
-                f[DOF_PITCH] = kt * vz * wyr / g**2
+            d.qfrc_applied[:] = 0.0
+            air.apply(m, d, gap)
             hop.step()  # raises SimulationDiverged, naming the time, if it goes unstable
             gap = hop.gap_m  # the Stepper notices the step: one mj_forward for the new state
             tau[i], gap_a[i], x_m[i] = omega * d.time, gap / a, d.qpos[0]
             pitch[i], contact[i] = hop.pitch_rad, d.ncon > 0  # ncon of that forward
     return {"substrate": substrate, "voltage_v": voltage_v, "strength": strength,
-            "floor_a": floor_a, "added_mass_at_a": kz / a / p.mass_kg if kz else 0.0,
+            "floor_a": floor_a, "added_mass_at_a": air.kz / a / p.mass_kg if air.kz else 0.0,
             **step_gait(tau, gap_a, x_m, pitch, contact, omega)}
 
 

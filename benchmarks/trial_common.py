@@ -20,12 +20,15 @@ SOFT_CONTACT = {"contact": "soft", "alpha_x": 0.022, "aero_patches": 4}
 MIN_DURATION_S = 0.1  # a few tens of periods after the 10-period transient
 
 
-def parse_args(doc: str, argv: list[str] | None) -> argparse.Namespace:
-    """--duration-s (default 2 s, above MIN_DURATION_S) and --out, the first line of ``doc``
-    as the description."""
+def parse_args(doc: str, argv: list[str] | None,
+               flags: dict[str, str] | None = None) -> argparse.Namespace:
+    """--duration-s (default 2 s, above MIN_DURATION_S), --out and the trial's own on/off
+    ``flags`` (name: help), the first line of ``doc`` as the description."""
     ap = argparse.ArgumentParser(description=doc.splitlines()[0])
     ap.add_argument("--duration-s", type=float, default=2.0)
     ap.add_argument("--out", help="also write the table to this Markdown file")
+    for name, text in (flags or {}).items():
+        ap.add_argument(name, action="store_true", help=text)
     args = ap.parse_args(argv)
     if not args.duration_s > MIN_DURATION_S:
         ap.error(f"--duration-s {args.duration_s:g}: give a duration above {MIN_DURATION_S:g} s "
@@ -45,9 +48,11 @@ def step_gait(tau: np.ndarray, gap_a: np.ndarray, x_m: np.ndarray, pitch_rad: np
             "tilt_deg": math.degrees(math.sqrt(2.0 * np.mean(pitch_rad[late] ** 2)))}
 
 
-def command_line(script: str, out: str | None) -> str:
-    """The command a trial's document names: ``python benchmarks/<script>.py [--out OUT]``."""
-    return f"python benchmarks/{script}.py" + (f" --out {out}" if out else "")
+def command_line(script: str, out: str | None, *flags: str) -> str:
+    """The command a trial's document names: ``python benchmarks/<script>.py [FLAGS]
+    [--out OUT]``."""
+    return " ".join((f"python benchmarks/{script}.py", *flags)) + (f" --out {out}" if out
+                                                                   else "")
 
 
 def finish(text: str, out: str | None) -> None:
