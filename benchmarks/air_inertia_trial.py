@@ -30,6 +30,7 @@ so the baseline's runs can differ by a period from the scorecard's recorder.
 
 from __future__ import annotations
 
+import functools
 import time
 from typing import Any
 
@@ -52,6 +53,7 @@ CASES: tuple[tuple[str, float, float, float], ...] = (
     ("cornmeal", 3.0, 0.0, 0.5), ("cornmeal", 3.0, 1.0, 0.5))
 
 
+@functools.cache  # a sparse solve each; every run of a trial asks for the same two numbers
 def square_integrals(n: int = 120) -> tuple[float, float]:
     """(kappa_z, kappa_t): -int phi and -int x psi over the unit square centred on 0, with
     del^2 phi = 1 and del^2 psi = x, both 0 on the edges (finite differences, n x n cells)."""
