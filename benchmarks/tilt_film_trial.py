@@ -83,6 +83,25 @@ def path_factor(gap_a: np.ndarray, h: float, beta_bed: float, beta_film: float) 
     return (1.0 + s) / (1.0 / beta_bed + s / beta_film)
 
 
+def scale_rotation_part(law: aero.AeroLaw, m: mujoco.MjModel, d: mujoco.MjData,
+                        beta: float | tuple[float, float]) -> None:
+    """Add (beta - 1) x the suction's part from the platform's rotation (the law's patch
+    forces at the patches' rotational velocities alone; by path_factor per patch for a
+    (beta_bed, beta_film) pair) to qfrc_applied."""
+    body = law.body_id
+    vel6 = np.empty(6)
+    mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_XBODY, body, vel6, 0)
+    xpos, xmat = d.xpos[body], d.xmat[body].reshape(3, 3)
+    r, f = law.patch_forces(xpos, xmat, np.zeros(3), vel6[:3])  # rotation's part alone
+    if isinstance(beta, tuple):
+        gap = height_above_bed_m(law.bed, (r + xpos[:, None]).T) / law.amplitude_m
+        f = f * (path_factor(gap, law.h, *beta) - 1.0)
+    else:
+        f = f * (beta - 1.0)
+    mujoco.mj_applyFT(m, d, f.sum(axis=1), np.cross(r.T, f.T).sum(axis=0), xpos, body,
+                      d.qfrc_applied)
+
+
 def run_case(substrate: str, voltage_v: float, overrides: dict[str, Any],
              beta: float | tuple[float, float], *, duration_s: float, seed: int,
              air_strength: float = 0.0, air_floor_a: float = AIR_FLOORS_A[0]
@@ -101,7 +120,6 @@ def run_case(substrate: str, voltage_v: float, overrides: dict[str, Any],
     omega, a = p.omega_rad_s, p.amplitude_m
     tau, gap_a, x_m, pitch = (np.empty(n) for _ in range(4))
     contact = np.empty(n, dtype=bool)
-    vel6, zero = np.empty(6), np.zeros(3)
     air = AddedAir(p, m, air_strength, air_floor_a, square_integrals()) if air_strength else None
     with hop.suction():
         gap_m = hop.gap_m if air is not None else 0.0  # (no extra forward without the air)
@@ -110,17 +128,7 @@ def run_case(substrate: str, voltage_v: float, overrides: dict[str, Any],
             if air is not None:
                 air.apply(m, d, gap_m)
             if beta != 1.0:
-                mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_XBODY, body, vel6, 0)
-                xpos, xmat = d.xpos[body], d.xmat[body].reshape(3, 3)
-                r, f = law.patch_forces(xpos, xmat, zero, vel6[:3])  # rotation's part alone
-                if isinstance(beta, tuple):
-                    gap = height_above_bed_m(law.bed, (r + xpos[:, None]).T) / a
-                    f = f * (path_factor(gap, law.h, *beta) - 1.0)
-                else:
-                    f = f * (beta - 1.0)
-                force = f.sum(axis=1)
-                torque = np.cross(r.T, f.T).sum(axis=0)
-                mujoco.mj_applyFT(m, d, force, torque, xpos, body, d.qfrc_applied)
+                scale_rotation_part(law, m, d, beta)
             hop.step()  # raises SimulationDiverged, naming the time, if it goes unstable
             xmat = d.xmat[body].reshape(3, 3)
             lowest = d.xpos[body][2] + float((xmat[2] @ pts).min())
@@ -140,6 +148,12 @@ def pitch_dashpots(substrate: str, voltage_v: float) -> tuple[float, float]:
     d_law = law.mass_kg * law.omega_rad_s * law.alpha_z * float(
         law.patch_weight @ law.patch_pos_m[:, 0] ** 2)
     return d_law, law.winkler.damping_n_s_m * float(pts[:, 3] @ pts[:, 0] ** 2)
+
+
+def film_share() -> float:
+    """beta_film = 12 kappa_t / kappa_z on the square base (docstring)."""
+    kappa_z, kappa_t = square_integrals()
+    return 12.0 * kappa_t / kappa_z
 
 
 def beta_label(beta: float | tuple[float, float]) -> str:
@@ -193,8 +207,7 @@ def markdown(rows: list[dict[str, Any]], threshold_rows: list[dict[str, Any]],
 def main(argv: list[str] | None = None) -> None:
     args = parse_args(__doc__, argv, {"--air-inertia": "the 5.5 V gallops with the air's "
                                       "inertia as well (the docstring)"})
-    kappa_z, kappa_t = square_integrals()
-    beta_film = 12.0 * kappa_t / kappa_z
+    beta_film = film_share()
     betas: tuple[float | tuple[float, float], ...] = (1.0, BETA_BED, beta_film,
                                                        (BETA_BED, beta_film))
     air_strength = AIR_STRENGTH if args.air_inertia else 0.0

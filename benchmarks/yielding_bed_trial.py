@@ -46,16 +46,26 @@ plugin "hopper.suction". The gait is measured as the other trials do (events fro
 The last table moves the motor along the travel (docs/validation.md's O9 scan) at the
 model's alpha_x 0, with and without the yield: does a yielding edge make the centred motor
 the fastest, as the paper finds?
+
+With --tilt-shares the trial asks instead whether the yield supplies the tilt damping that the
+air lacks (docs/tilt_film.md: the flat gallop needs 0.6-0.7 of the local law's, the air's bed
+path gives 8/15). It runs the two 5.5 V gallops at seeds 0-2 on the model's own settings
+(alpha_x 0, 8 x 8 suction patches, Hall's dashpot c_t up to Coulomb's limit in place of the
+regularised friction: with no yield and the law's tilt damping this is the default model),
+with and without the yield, the rotation's part of the suction scaled by tilt_film_trial's
+shares (at every RK4 stage here).
 """
 
 from __future__ import annotations
 
 import math
 import time
+from concurrent.futures import ProcessPoolExecutor
 from typing import Any, NamedTuple
 
 import mujoco
 import numpy as np
+from tilt_film_trial import BETA_BED, beta_label, film_share, scale_rotation_part
 from trial_common import SOFT_CONTACT, command_line, finish, parse_args, step_gait
 
 import hopper_mj
@@ -63,8 +73,8 @@ from hopper_core.validate import check_int, check_real
 from hopper_mj.engine.stepper import base_gap_m
 from hopper_mj.engine.trajectory import TRANSIENT_TAU, attitude_rad
 from hopper_mj.experiments.observe import o2_holds
+from hopper_mj.physics import aero, compliance, native
 from hopper_mj.physics import bed as hbed
-from hopper_mj.physics import compliance, native
 from hopper_mj.physics import model as hm
 from hopper_mj.physics.params import DEFAULT_MAX_TIMESTEP_S, HopperParams
 from hopper_mj.physics.surface import BedSurface
@@ -114,7 +124,8 @@ class YieldingBed:
     def __init__(self, model: mujoco.MjModel, p: HopperParams, start_xy_m: np.ndarray, *,
                  friction_angle_deg: float | None = FRICTION_ANGLE_DEG,
                  points_per_side: int = POINTS_PER_SIDE,
-                 friction_speed_m_s: float = FRICTION_SPEED_M_S):
+                 friction_speed_m_s: float = FRICTION_SPEED_M_S, hall_dashpot: bool = False,
+                 tilt_share: float | tuple[float, float] = 1.0):
         n = check_int("points_per_side", points_per_side, lo=2, hi=64)
         self.v_eps = check_real("friction_speed_m_s", friction_speed_m_s, lo=0, lo_open=True,
                                 hi=1.0)
@@ -134,6 +145,10 @@ class YieldingBed:
                                         width_m=p.platform_width_m, mass_kg=p.mass_kg,
                                         shear_wave_speed_m_s=p.bed_shear_wave_speed_m_s)
         self.k_point, self.c_point = lys.stiffness_n_m / n**2, lys.damping_n_s_m / n**2
+        # the model's friction: Hall's dashpot up to Coulomb's limit (else regularised Coulomb)
+        self.ct_point = lys.shear_damping_n_s_m / n**2 if hall_dashpot else None
+        self.tilt_share = tilt_share
+        self.law = aero.law_of(model) if tilt_share != 1.0 else None
         self.area_point = p.platform_length_m * p.platform_width_m / n**2
         self.unit_weight = compliance.BED_BULK_DENSITY_KG_M3 * GRAVITY_M_S2
         self.mu = p.mu
@@ -164,8 +179,10 @@ class YieldingBed:
         xmat = d.geom_xmat[self.geom]
         c = d.geom_xpos[self.geom]
         self.last = None
+        d.qfrc_applied[:] = 0.0
+        if self.law is not None:
+            scale_rotation_part(self.law, m, d, self.tilt_share)
         if self.lowest_z_m(xmat, c) >= self.bed_z - self.deepest_m:  # in flight: nothing touches
-            d.qfrc_applied[:] = 0.0
             return
         pts = c + self.local @ xmat.reshape(3, 3).T
         com = d.subtree_com[m.body_rootid[self.body]]
@@ -184,13 +201,18 @@ class YieldingBed:
             cap = self.unit_weight * (0.5 * b * self.n_gamma + depth * self.n_q) * self.area_point
             normal = np.minimum(normal, cap)
         vt = vel[:, :2]
-        slip = np.sqrt((vt**2).sum(axis=1) + self.v_eps**2)
         force = np.empty_like(pts)
-        force[:, :2] = -(self.mu * normal / slip)[:, None] * vt
+        if self.ct_point is None:
+            slip = np.sqrt((vt**2).sum(axis=1) + self.v_eps**2)
+            force[:, :2] = -(self.mu * normal / slip)[:, None] * vt
+        else:  # -min(c_t |v|, mu N) v / |v|, as aero.AeroLaw.bed_forces
+            slip = np.sqrt((vt**2).sum(axis=1))
+            hold = np.where(touching, np.minimum(self.ct_point, self.mu * normal
+                                                 / np.maximum(slip, 1e-300)), 0.0)
+            force[:, :2] = -hold[:, None] * vt
         force[:, 2] = normal
         torque = (r[:, [1, 2, 0]] * force[:, [2, 0, 1]]
                   - r[:, [2, 0, 1]] * force[:, [1, 2, 0]]).sum(axis=0)
-        d.qfrc_applied[:] = 0.0
         mujoco.mj_applyFT(m, d, force.sum(axis=0), torque, com, self.body, d.qfrc_applied)
         self.last = Last(cell, pen, -vel[:, 2], cap, normal)
 
@@ -222,7 +244,8 @@ class YieldingBed:
 
 def yielding_hopper(substrate: str, voltage_v: float, v_s: float, seed: int | None = 0, *,
                     alpha_x: float = ALPHA_X_TUNED,
-                    motor_offset_m: tuple[float, float] = (0.0, 0.0), **law: Any
+                    motor_offset_m: tuple[float, float] = (0.0, 0.0),
+                    aero_patches: int = SOFT_CONTACT["aero_patches"], **law: Any
                     ) -> tuple[hopper_mj.Hopper, YieldingBed]:
     """A Hopper whose model carries the suction plugin and no MuJoCo bed contact, and the
     force law (``law``: YieldingBed's keywords) that takes its place."""
@@ -230,7 +253,7 @@ def yielding_hopper(substrate: str, voltage_v: float, v_s: float, seed: int | No
     p = HopperParams(substrate=substrate, voltage_v=voltage_v, bed_shear_wave_speed_m_s=v_s,
                      alpha_x=alpha_x, motor_offset_m=motor_offset_m,
                      contact="soft",  # its contact switched off below
-                     aero_patches=SOFT_CONTACT["aero_patches"])
+                     aero_patches=aero_patches)
     model = hbed.compile_spec(hm.build_spec(p, suction_plugin=True))
     bed = model.geom("bed").id
     model.geom_contype[bed] = model.geom_conaffinity[bed] = 0
@@ -240,10 +263,12 @@ def yielding_hopper(substrate: str, voltage_v: float, v_s: float, seed: int | No
 
 def run_case(substrate: str, voltage_v: float, v_s: float, *, duration_s: float,
              seed: int = 0, timestep_s: float | None = None, alpha_x: float = ALPHA_X_TUNED,
-             motor_offset_m: tuple[float, float] = (0.0, 0.0), **law: Any) -> dict[str, Any]:
+             motor_offset_m: tuple[float, float] = (0.0, 0.0),
+             aero_patches: int = SOFT_CONTACT["aero_patches"], **law: Any) -> dict[str, Any]:
     """One 3D run on the force law: the gait, the bed's dents and the flat share."""
     hop, bed = yielding_hopper(substrate, voltage_v, v_s, seed, alpha_x=alpha_x,
-                               motor_offset_m=motor_offset_m, **law)
+                               motor_offset_m=motor_offset_m, aero_patches=aero_patches,
+                               **law)
     m, d, p = hop.model, hop.data, hop.params
     if timestep_s is not None:
         m.opt.timestep = timestep_s
@@ -271,6 +296,7 @@ def run_case(substrate: str, voltage_v: float, v_s: float, *, duration_s: float,
     return {"substrate": substrate, "voltage_v": voltage_v, "v_s": v_s, "seed": seed,
             "alpha_x": alpha_x, "motor_offset_m": motor_offset_m,
             "phi": law.get("friction_angle_deg", FRICTION_ANGLE_DEG),
+            "tilt_share": law.get("tilt_share", 1.0),
             "n": law.get("points_per_side", POINTS_PER_SIDE),
             "v_eps": law.get("friction_speed_m_s", FRICTION_SPEED_M_S),
             "dt": m.opt.timestep, "contact_share": float(contact[late].mean()),
@@ -411,8 +437,78 @@ def markdown(tables: list[list[dict[str, Any]]], fits: list[dict[str, Any]],
     return "\n".join(out) + "\n"
 
 
+def tilt_cases() -> list[tuple[float | None, float | tuple[float, float]]]:
+    """(phi, tilt share): the model; the yield alone; the air's bed share without and with
+    the yield; each path its own share with the yield."""
+    phi = FRICTION_ANGLE_DEG
+    return [(None, 1.0), (phi, 1.0), (None, BETA_BED), (phi, BETA_BED),
+            (phi, (BETA_BED, film_share()))]
+
+
+TILT_SEEDS = (0, 1, 2)
+MODEL_SETTINGS: dict[str, Any] = {"alpha_x": 0.0, "aero_patches": 8, "hall_dashpot": True}
+
+
+def tilt_run(case: tuple[str, int, float | None, float | tuple[float, float], float]
+             ) -> dict[str, Any]:
+    """One --tilt-shares run: (substrate, seed, phi, share, duration), 5.5 V, default bed."""
+    sub, seed, phi, share, duration_s = case
+    v_s = compliance.SHEAR_WAVE_SPEED_M_S
+    return run_case(sub, 5.5, v_s, duration_s=duration_s, seed=seed,
+                    timestep_s=timestep_for(v_s), friction_angle_deg=phi, tilt_share=share,
+                    **MODEL_SETTINGS)
+
+
+def tilt_markdown(rows: list[dict[str, Any]], duration_s: float, command: str) -> str:
+    """The --tilt-shares document: one row per bed, yield and share, seeds separated by /."""
+    out = ["# The bed's yield and the air's tilt shares: a trial\n",
+           f"Generated by `{command}` (method in its docstring); the reading is in "
+           "docs/validation_reading.md.\n",
+           f"{duration_s:g} s, 5.5 V, free joint, V_s {compliance.SHEAR_WAVE_SPEED_M_S:g} m/s, "
+           f"dt {timestep_for(compliance.SHEAR_WAVE_SPEED_M_S):.3g} s, the model's alpha_x 0, "
+           "8 x 8 suction patches and Hall's dashpot; seeds "
+           + ", ".join(map(str, TILT_SEEDS)) + " (per seed, separated by /). phi none: no "
+           f"yield; phi {FRICTION_ANGLE_DEG:g} deg: Terzaghi's. Share: the rotation's part of "
+           f"the suction, 1 the local law (phi none and share 1 is the default model), "
+           f"{BETA_BED:.3f} the air's bed path, by path each path its own "
+           f"(tilt_film_trial.path_factor, film {film_share():.3f}). Tilt: sqrt 2 x RMS pitch.\n",
+           "| bed | phi (deg) | share | speed (cm/s) | one-period run (periods) | its highest "
+           "hop (A) | two-period run | hops per period | tilt (deg) | deepest dent (A) |",
+           "|---" * 10 + "|"]
+    keys = (("speed_cm_s", ".1f"), ("period1_periods", "d"), ("period1_max_apex_a", ".2f"),
+            ("period2_periods", "d"), ("hops_per_period", ".2f"), ("tilt_deg", ".2f"),
+            ("dent_max_a", ".2f"))
+    for sub in ("poppy", "millet"):
+        for phi, share in tilt_cases():
+            runs = [r for r in rows if r["substrate"] == sub and r["phi"] == phi
+                    and r["tilt_share"] == share]
+            cells = ["/".join(format(r[k], f) for r in runs) for k, f in keys]
+            label = "by path" if isinstance(share, tuple) else beta_label(share)
+            out.append(f"| {sub} | {'none' if phi is None else f'{phi:g}'} | {label} | "
+                       + " | ".join(cells) + " |")
+    return "\n".join(out) + "\n"
+
+
+def tilt_main(duration_s: float, out: str | None) -> None:
+    cases = [(sub, seed, phi, share, duration_s) for sub in ("poppy", "millet")
+             for phi, share in tilt_cases() for seed in TILT_SEEDS]
+    t0 = time.perf_counter()
+    with ProcessPoolExecutor(max_workers=2) as pool:  # independent runs, one per core
+        rows = []
+        for case, r in zip(cases, pool.map(tilt_run, cases), strict=True):
+            rows.append(r)
+            print(f"  {case[:4]}: {r['period1_periods']} one-period, tilt "
+                  f"{r['tilt_deg']:.2f} deg, {time.perf_counter() - t0:.0f} s", flush=True)
+    command = command_line("yielding_bed_trial", out, "--tilt-shares")
+    finish(tilt_markdown(rows, duration_s, command), out)
+
+
 def main(argv: list[str] | None = None) -> None:
-    args = parse_args(__doc__, argv)
+    args = parse_args(__doc__, argv, {"--tilt-shares": "the yield with the air's tilt shares "
+                                      "on the model's settings (docstring)"})
+    if args.tilt_shares:
+        tilt_main(args.duration_s, args.out)
+        return
     tables: list[list[dict[str, Any]]] = [[] for _ in TITLES]
     for table, sub, volts, v_s, seed, law in cases():
         kw = {"timestep_s": timestep_for(v_s)} | law

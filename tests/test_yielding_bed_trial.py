@@ -7,7 +7,9 @@ import mujoco
 import numpy as np
 import pytest
 
-from hopper_mj.physics import compliance
+import hopper_mj
+from hopper_mj.physics import aero, compliance
+from hopper_mj.physics.params import HopperParams
 
 
 @pytest.fixture(scope="module")
@@ -174,3 +176,57 @@ def test_leaving_the_grid_stops_with_a_clear_error(trial):
         mujoco.set_mjcb_control(None)
     with pytest.raises(RuntimeError, match="left the bed's grid"):
         bed.give_way(hop.model.opt.timestep)
+
+
+def forward_with(bed, hop):
+    """One mj_forward with ``bed`` as mjcb_control and the suction in place."""
+    mujoco.set_mjcb_control(bed)
+    try:
+        with hop.suction():
+            mujoco.mj_forward(hop.model, hop.data)
+    finally:
+        mujoco.set_mjcb_control(None)
+
+
+def test_hall_dashpot_law_is_the_models_winkler_bed(trial):
+    """With no yield and Hall's dashpot the trial's bed is the default model's: the same
+    generalised force as aero.AeroLaw.bed_forces in a tilted, sliding, turning contact."""
+    hop, bed = stopped(trial, friction_angle_deg=None, hall_dashpot=True, aero_patches=8)
+    d = hop.data
+    d.qpos[2] -= 2e-5  # pressed in
+    d.qpos[3:7] = [np.cos(0.002), np.sin(0.002), 0.0, 0.0]  # 0.23 deg roll: one side bears
+    d.qvel[:6] = [0.3, 0.02, -0.05, 1.0, -2.0, 0.5]  # sliding, sinking, turning
+    forward_with(bed, hop)
+    assert 0 < (bed.last.normal_n > 0).sum() < 64
+    model_hop = hopper_mj.Hopper(HopperParams(substrate="poppy", voltage_v=5.5))
+    mm, md = model_hop.model, model_hop.data
+    law = aero.law_of(mm)
+    md.qpos[:], md.qvel[:] = d.qpos, d.qvel
+    mujoco.mj_forward(mm, md)
+    b = law.body_id
+    vel6 = np.empty(6)
+    mujoco.mj_objectVelocity(mm, md, mujoco.mjtObj.mjOBJ_XBODY, b, vel6, 0)
+    r, f = law.bed_forces(md.xpos[b], md.xmat[b].reshape(3, 3), vel6[3:], vel6[:3])
+    expected = np.zeros(mm.nv)
+    mujoco.mj_applyFT(mm, md, f.sum(axis=0), np.cross(r, f).sum(axis=0), md.xpos[b], b,
+                      expected)
+    assert np.abs(expected[:6]).max() > 0.01
+    np.testing.assert_allclose(d.qfrc_applied[:6], expected[:6], rtol=1e-9, atol=1e-12)
+
+
+def test_tilt_share_scales_the_suctions_rotation_part(trial):
+    """Turning about the platform's origin (no translation) above the bed, the suction with
+    tilt_share beta (the plugin's plus the trial's correction) is beta times the plugin's."""
+    beta = 0.4
+    hop, bed = stopped(trial, friction_angle_deg=None, tilt_share=beta, aero_patches=8)
+    m, d = hop.model, hop.data
+    d.qpos[2] += 0.5 * hop.params.amplitude_m  # half an A above the bed: suction, no contact
+    d.qvel[:6] = [0.0, 0.0, 0.0, 3.0, -2.0, 0.0]  # pitching and rolling about the origin
+    forward_with(bed, hop)
+    assert bed.last is None  # nothing touches
+    free = slice(0, 6)
+    suction = d.qfrc_passive[free].copy()
+    assert np.abs(suction[3:]).max() > 1e-6  # the plugin's tilt torque
+    np.testing.assert_allclose(suction + d.qfrc_applied[free], beta * suction, rtol=1e-9,
+                               atol=1e-15)
+    assert bed.law.body_id == m.geom_bodyid[bed.geom]  # the platform's body both ways
