@@ -107,6 +107,10 @@ def effective_width(touching: np.ndarray, spacing_m: tuple[float, float]) -> flo
     return ix.size * dx * dy / longest
 
 
+class LeftTheGrid(RuntimeError):
+    """The base has left the bed surface's grid (SURFACE_SPAN_M about the start)."""
+
+
 class Last(NamedTuple):
     """What the last call computed, for the yield after the step and the record."""
 
@@ -224,7 +228,7 @@ class YieldingBed:
         the cap, the surface is lowered until it does not. Raises once the base has left
         the surface's grid."""
         if self.off_grid:
-            raise RuntimeError(f"the base left the bed's grid ({SURFACE_SPAN_M} m about the "
+            raise LeftTheGrid(f"the base left the bed's grid ({SURFACE_SPAN_M} m about the "
                                "start): shorten --duration-s")
         last = self.last
         if last is None or not self.yields:
@@ -264,8 +268,11 @@ def yielding_hopper(substrate: str, voltage_v: float, v_s: float, seed: int | No
 def run_case(substrate: str, voltage_v: float, v_s: float, *, duration_s: float,
              seed: int = 0, timestep_s: float | None = None, alpha_x: float = ALPHA_X_TUNED,
              motor_offset_m: tuple[float, float] = (0.0, 0.0),
-             aero_patches: int = SOFT_CONTACT["aero_patches"], **law: Any) -> dict[str, Any]:
-    """One 3D run on the force law: the gait, the bed's dents and the flat share."""
+             aero_patches: int = SOFT_CONTACT["aero_patches"], stop_off_grid: bool = False,
+             **law: Any) -> dict[str, Any]:
+    """One 3D run on the force law: the gait, the bed's dents and the flat share; with
+    ``stop_off_grid`` a base that leaves the bed's grid (a tumbling one) ends the run there
+    ("ran_s") instead of raising."""
     hop, bed = yielding_hopper(substrate, voltage_v, v_s, seed, alpha_x=alpha_x,
                                motor_offset_m=motor_offset_m, aero_patches=aero_patches,
                                **law)
@@ -276,18 +283,26 @@ def run_case(substrate: str, voltage_v: float, v_s: float, *, duration_s: float,
     omega, a = p.omega_rad_s, p.amplitude_m
     t, pose = np.empty(n), np.empty((n, 7))
     contact, flat = np.empty(n, dtype=bool), np.empty(n, dtype=bool)
+    ran = n
     mujoco.set_mjcb_control(bed)
     try:
         with hop.suction():  # the plugin applies the suction: the callback stands down
             for i in range(n):
                 hop.step()  # raises SimulationDiverged, naming the time, if it goes unstable
                 mujoco.mj_forward(m, d)  # the law's last call at the new state
-                bed.give_way(m.opt.timestep)
+                try:
+                    bed.give_way(m.opt.timestep)
+                except LeftTheGrid:
+                    if not stop_off_grid:
+                        raise
+                    ran = i
+                    break
                 t[i], pose[i] = d.time, d.qpos[:7]
                 contact[i] = bed.last is not None and bool((bed.last.normal_n > 0.0).any())
                 flat[i] = bed.last is not None and bool((bed.last.normal_n > 0.0).all())
     finally:
         mujoco.set_mjcb_control(None)
+    t, pose, contact, flat = t[:ran], pose[:ran], contact[:ran], flat[:ran]
     tau = omega * t
     gap = base_gap_m(BedSurface.from_model(m), 0.5 * p.platform_thickness_m, pose[:, :3],
                      pose[:, 3:])
@@ -299,7 +314,8 @@ def run_case(substrate: str, voltage_v: float, v_s: float, *, duration_s: float,
             "tilt_share": law.get("tilt_share", 1.0),
             "n": law.get("points_per_side", POINTS_PER_SIDE),
             "v_eps": law.get("friction_speed_m_s", FRICTION_SPEED_M_S),
-            "dt": m.opt.timestep, "contact_share": float(contact[late].mean()),
+            "dt": m.opt.timestep, "ran_s": ran * m.opt.timestep,
+            "contact_share": float(contact[late].mean()),
             "flat_share": float(flat[late].mean()), "dent_max_a": float(bed.depth.max() / a),
             **step_gait(tau, gap / a, pose[:, 0], pitch, contact, omega)}
 
@@ -456,7 +472,7 @@ def tilt_run(case: tuple[str, int, float | None, float | tuple[float, float], fl
     v_s = compliance.SHEAR_WAVE_SPEED_M_S
     return run_case(sub, 5.5, v_s, duration_s=duration_s, seed=seed,
                     timestep_s=timestep_for(v_s), friction_angle_deg=phi, tilt_share=share,
-                    **MODEL_SETTINGS)
+                    stop_off_grid=True, **MODEL_SETTINGS)
 
 
 def tilt_markdown(rows: list[dict[str, Any]], duration_s: float, command: str) -> str:
@@ -471,13 +487,16 @@ def tilt_markdown(rows: list[dict[str, Any]], duration_s: float, command: str) -
            f"yield; phi {FRICTION_ANGLE_DEG:g} deg: Terzaghi's. Share: the rotation's part of "
            f"the suction, 1 the local law (phi none and share 1 is the default model), "
            f"{BETA_BED:.3f} the air's bed path, by path each path its own "
-           f"(tilt_film_trial.path_factor, film {film_share():.3f}). Tilt: sqrt 2 x RMS pitch.\n",
-           "| bed | phi (deg) | share | speed (cm/s) | one-period run (periods) | its highest "
-           "hop (A) | two-period run | hops per period | tilt (deg) | deepest dent (A) |",
-           "|---" * 10 + "|"]
-    keys = (("speed_cm_s", ".1f"), ("period1_periods", "d"), ("period1_max_apex_a", ".2f"),
-            ("period2_periods", "d"), ("hops_per_period", ".2f"), ("tilt_deg", ".2f"),
-            ("dent_max_a", ".2f"))
+           f"(tilt_film_trial.path_factor, film {film_share():.3f}). Tilt: sqrt 2 x RMS pitch. "
+           "Ran: the run's length, shorter where a tumbling base left the bed's grid "
+           f"({SURFACE_SPAN_M} m about the start).\n",
+           "| bed | phi (deg) | share | ran (s) | speed (cm/s) | one-period run (periods) | "
+           "its highest hop (A) | two-period run | hops per period | tilt (deg) | "
+           "deepest dent (A) |",
+           "|---" * 11 + "|"]
+    keys = (("ran_s", ".2f"), ("speed_cm_s", ".1f"), ("period1_periods", "d"),
+            ("period1_max_apex_a", ".2f"), ("period2_periods", "d"), ("hops_per_period", ".2f"),
+            ("tilt_deg", ".2f"), ("dent_max_a", ".2f"))
     for sub in ("poppy", "millet"):
         for phi, share in tilt_cases():
             runs = [r for r in rows if r["substrate"] == sub and r["phi"] == phi

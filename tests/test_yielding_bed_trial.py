@@ -230,3 +230,15 @@ def test_tilt_share_scales_the_suctions_rotation_part(trial):
     np.testing.assert_allclose(suction + d.qfrc_applied[free], beta * suction, rtol=1e-9,
                                atol=1e-15)
     assert bed.law.body_id == m.geom_bodyid[bed.geom]  # the platform's body both ways
+
+
+def test_a_base_that_leaves_the_grid_ends_its_run_there_when_asked(trial, monkeypatch):
+    """stop_off_grid: the run ends where the base leaves the bed's grid (here a grid 3 cm
+    ahead of the start, which the 5.5 V gallop crosses within 0.3 s) and says so in ran_s;
+    without it the run raises LeftTheGrid, naming the grid."""
+    monkeypatch.setattr(trial, "SURFACE_SPAN_M", ((-0.03, 0.03), (-0.5, 0.5)))
+    kw = {"duration_s": 0.3, "timestep_s": trial.timestep_for(12.6), "alpha_x": 0.0}
+    r = trial.run_case("poppy", 5.5, 12.6, stop_off_grid=True, **kw)
+    assert 0.05 < r["ran_s"] < 0.3 and r["speed_cm_s"] > 0
+    with pytest.raises(trial.LeftTheGrid, match="left the bed's grid"):
+        trial.run_case("poppy", 5.5, 12.6, **kw)

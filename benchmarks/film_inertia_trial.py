@@ -1,0 +1,236 @@
+"""The air's two paths with the gap's inertia, and no gap floor (issue 12: a trial, not the model)
+
+    .venv/bin/python benchmarks/film_inertia_trial.py [--duration-s 2] [--out FILE.md]
+
+The suction law is two paths in parallel (hopper_core.airflow): the bed's, alpha_bed, and the
+gap's squeeze film, alpha_film / z^3, so 1/alpha(z) = 1/alpha_bed + z^3 / alpha_film. Both
+carry the same pressure under the base. air_inertia_trial.py added the film's inertia
+(lubrication theory's m_a = kappa_z rho L^2 W^2 / g) to the whole platform. That needed a gap
+floor g_0 that nobody knows, and docs/tilt_film_air.md found that no one g_0 holds both beds
+flat. But the inertia belongs to the gap's path alone. Where the film is thin, its resistance
+(~g^-3) outgrows its inertia (~g^-1), the air goes through the bed, and the film's inertia is
+not felt. So the floor is not needed.
+
+Each mode (heave; roll and pitch) has a state u, the share of its rate that the film carries.
+The Lagrangian is T = M v^2 / 2 + m_f(g) u^2 / 2, with the dissipation R_f u^2 / 2 +
+R_b (v - u)^2 / 2. It gives
+    m_f u' = R_b (v - u) - R_f u + (m_f / g) v_z u,
+    the base feels -R_b (v - u), and the heave feels -(m_f / g) u^2 / 2 as well.
+With m_f = 0, u is R_b v / (R_b + R_f) and the force is the law's -(R_b R_f / (R_b + R_f)) v.
+The trial adds the difference to the model: R_b (u - u_qs) on each mode, with u_qs that
+quasi-static u, and the heave's Kirchhoff term. The coefficients:
+- heave: R_b = M omega alpha_bed, R_f = M omega alpha_film / z^3,
+  m_f = kappa_z rho L^2 W^2 / g;
+- tilt: R_b = beta_bed M omega alpha_bed S2, R_f = beta_film M omega alpha_film S2 / z^3,
+  I_f = kappa_t rho L^3 W^3 / g. Here S2 = sum w x^2 over the suction's patches, and beta_bed
+  and beta_film are the paths' tilt shares of tilt_film_trial.py.
+- z = g / A is the base centre's gap. The gap is taken as at least 1e-3 A, where u_qs is ~0.
+- The rotation's part of the law is scaled by path (tilt_film_trial.scale_rotation_part), so
+  the tilt's quasi-static part is each path's own.
+- The states advance exactly over each step at the step's start coefficients (they are
+  linear in u); the forces are held through the RK4 stages, as qfrc_applied.
+- With the local law's tilt (beta 1) the tilt modes take beta_bed = beta_film = 1.
+The bed's own air inertia (the pores' air, ~(4/3) rho R^3 tortuosity / porosity ~ 6 % of M)
+and viscosity's change of the film's inertia coefficient (order one: Kuzma 1967) are left out.
+For scale the header also prints the power wires' pitch dashpot. Sec. 2 gives two
+36 AWG stranded wires with silicone insulation. As strings that carry their own hanging
+weight, each takes the impedance sqrt(T mu_l) and it acts at a lever of at most half the
+base: D_wire = 2 sqrt(T mu_l) (L/2)^2. That is an upper bound: wires taped at the motor have
+no lever. It is set beside the law's pitch dashpot D_law (tilt_film_trial.pitch_dashpots).
+Free joint, the default model otherwise, seeds 0-2. Prints per case the speed, the longest
+one-period run and its highest hop (O2), the longest two-period run (O4 on cornmeal at 3 V),
+hops per period and the tilt amplitude (O5).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from concurrent.futures import ProcessPoolExecutor
+from typing import Any
+
+import mujoco
+import numpy as np
+from air_inertia_trial import AIR_DENSITY_KG_M3, DOF_PITCH, DOF_ROLL, DOF_Z, square_integrals
+from tilt_film_trial import BETA_BED, beta_label, film_share, pitch_dashpots, scale_rotation_part
+from trial_common import command_line, finish, parse_args, step_gait
+
+import hopper_mj
+from hopper_mj.physics import aero
+from hopper_mj.physics.params import HopperParams
+
+SEEDS = (0, 1, 2)
+# Sec. 2's wires: 36 AWG (0.127 mm copper) in silicone, ~0.45 mm across (ours), 0.3 m hanging
+WIRE_COPPER_DIAMETER_M, WIRE_OUTER_DIAMETER_M, WIRE_HANGING_M = 0.127e-3, 0.45e-3, 0.3
+COPPER_KG_M3, SILICONE_KG_M3 = 8900.0, 1100.0
+MIN_GAP_A = 1e-3  # the film's state at smaller gaps: its resistance keeps it at ~0
+CASES: tuple[tuple[str, str, float], ...] = (
+    ("poppy 5.5 V", "poppy", 5.5), ("millet 5.5 V", "millet", 5.5),
+    ("cornmeal 3 V", "cornmeal", 3.0))
+
+
+class FilmInertia:
+    """The film path's air with its inertia, one state per mode (the module docstring):
+    ``apply`` adds the difference from the quasi-static law and advances the states."""
+
+    def __init__(self, p: HopperParams, law: aero.AeroLaw, beta: float | tuple[float, float],
+                 kappa: tuple[float, float]) -> None:
+        beta_bed, beta_film = beta if isinstance(beta, tuple) else (beta, beta)
+        sc = p.suction
+        if not math.isfinite(sc.alpha_bed):
+            raise ValueError(f"substrate={p.substrate!r}: the trial needs a bed the air flows "
+                             "through (poppy, cornmeal, millet, salt)")
+        k = law.mass_kg * law.omega_rad_s
+        second = law.patch_weight @ law.patch_pos_m[:, :2] ** 2  # (sum w x^2, sum w y^2)
+        s_roll, s_pitch = float(second[1]), float(second[0])  # roll turns y into z
+        self.r_bed = np.array([k * sc.alpha_bed, beta_bed * k * sc.alpha_bed * s_roll,
+                               beta_bed * k * sc.alpha_bed * s_pitch])
+        self.r_film_at_a = np.array([k * sc.alpha_film, beta_film * k * sc.alpha_film * s_roll,
+                                     beta_film * k * sc.alpha_film * s_pitch])
+        lx, wy = p.platform_length_m, p.platform_width_m
+        rho = AIR_DENSITY_KG_M3
+        self.inertance_m = np.array([kappa[0] * rho * lx**2 * wy**2,
+                                     kappa[1] * rho * lx**3 * wy**3,
+                                     kappa[1] * rho * lx**3 * wy**3])  # x 1/g: kg, kg m^2
+        self.amplitude_m = p.amplitude_m
+        self.lag = np.zeros(3)  # u - u_qs: m/s, then rad/s (roll, pitch)
+        self.u_qs: np.ndarray | None = None  # the last step's quasi-static u
+
+    def apply(self, d: mujoco.MjData, gap_m: float, timestep_s: float) -> None:
+        """Add this step's force (qfrc_applied) and advance the states over the step."""
+        g = max(gap_m, MIN_GAP_A * self.amplitude_m)
+        z = g / self.amplitude_m
+        rate = d.qvel[[DOF_Z, DOF_ROLL, DOF_PITCH]]
+        r_b, r_f, mass = self.r_bed, self.r_film_at_a / z**3, self.inertance_m / g
+        u_qs = r_b * rate / (r_b + r_f)
+        if self.u_qs is None:
+            self.u_qs = u_qs
+        u = u_qs + self.lag
+        force = r_b * self.lag
+        force[0] -= 0.5 * float(mass @ u**2) / g  # d/dg of the film's kinetic energy
+        d.qfrc_applied[[DOF_Z, DOF_ROLL, DOF_PITCH]] += force
+        # the lag w = u - u_qs: w' = -decay w - u_qs' + (v_z / g) u_qs, exactly over the step
+        # with u_qs' the last step's change (a thin film's fast decay leaves w ~ -u_qs' / decay)
+        decay = (r_b + r_f) / mass - rate[0] / g
+        drive = -(u_qs - self.u_qs) / timestep_s + rate[0] / g * u_qs
+        x = decay * timestep_s
+        gain = np.where(np.abs(x) > 1e-12, -np.expm1(-x) / np.where(x == 0, 1, decay),
+                        timestep_s)
+        self.lag = self.lag * np.exp(-x) + drive * gain
+        self.u_qs = u_qs
+
+
+def run_case(case: tuple[str, float, float | tuple[float, float], bool, int, float]
+             ) -> dict[str, Any]:
+    """One run: (substrate, voltage, tilt share, film inertia on, seed, duration)."""
+    substrate, voltage_v, beta, inertia, seed, duration_s = case
+    p = HopperParams(substrate=substrate, voltage_v=voltage_v)
+    hop = hopper_mj.Hopper(p, seed=seed)
+    m, d = hop.model, hop.data
+    law = aero.law_of(m)
+    assert law is not None and law.winkler is not None, "the trial needs the Winkler bed"
+    film = FilmInertia(p, law, beta, square_integrals()) if inertia else None
+    pts = law.winkler.points[:, :3].T
+    n = int(round(duration_s / m.opt.timestep))
+    omega, a = p.omega_rad_s, p.amplitude_m
+    tau, gap_a, x_m, pitch = (np.empty(n) for _ in range(4))
+    contact = np.empty(n, dtype=bool)
+    with hop.suction():
+        gap_m = hop.gap_m
+        for i in range(n):
+            d.qfrc_applied[:] = 0.0
+            if beta != 1.0:
+                scale_rotation_part(law, m, d, beta)
+            if film is not None:
+                film.apply(d, gap_m, m.opt.timestep)
+            hop.step()  # raises SimulationDiverged, naming the time, if it goes unstable
+            xmat = d.xmat[law.body_id].reshape(3, 3)
+            lowest = d.xpos[law.body_id][2] + float((xmat[2] @ pts).min())
+            gap_m = hop.gap_m
+            tau[i], gap_a[i], x_m[i] = omega * d.time, gap_m / a, d.qpos[0]
+            pitch[i], contact[i] = hop.pitch_rad, lowest < law.bed.height_m
+    return {"substrate": substrate, "voltage_v": voltage_v, "beta": beta, "inertia": inertia,
+            "seed": seed, **step_gait(tau, gap_a, x_m, pitch, contact, omega)}
+
+
+def wire_pitch_dashpot(platform_length_m: float) -> float:
+    """D_wire (N m s/rad): two hanging wires as strings at a lever of half the base."""
+    core, outer = WIRE_COPPER_DIAMETER_M, WIRE_OUTER_DIAMETER_M
+    mu_l = math.pi / 4 * (COPPER_KG_M3 * core**2 + SILICONE_KG_M3 * (outer**2 - core**2))
+    tension = mu_l * WIRE_HANGING_M * 9.81
+    return 2.0 * math.sqrt(tension * mu_l) * (platform_length_m / 2.0) ** 2
+
+
+def pitch_inertia_kg_m2(p: HopperParams) -> float:
+    """The mechanism's inertia against pitching at the start (the mass matrix's pitch entry)."""
+    hop = hopper_mj.Hopper(p, seed=None)
+    m, d = hop.model, hop.data
+    mujoco.mj_forward(m, d)
+    unit, column = np.zeros(m.nv), np.zeros(m.nv)
+    unit[DOF_PITCH] = 1.0
+    mujoco.mj_mulM(m, d, column, unit)
+    return float(column[DOF_PITCH])
+
+
+def variants() -> list[tuple[float | tuple[float, float], bool]]:
+    """(tilt share, film inertia): the model; the model with the film's inertia; each path
+    its own tilt share without and with the film's inertia."""
+    by_path = (BETA_BED, film_share())
+    return [(1.0, False), (1.0, True), (by_path, False), (by_path, True)]
+
+
+def markdown(rows: list[dict[str, Any]], duration_s: float, command: str) -> str:
+    kz, kt = square_integrals()
+    d_law, _ = pitch_dashpots("poppy", 5.5)
+    p = HopperParams(substrate="poppy", voltage_v=5.5)
+    d_wire = wire_pitch_dashpot(p.platform_length_m)
+    a = p.amplitude_m
+    rho_l4 = AIR_DENSITY_KG_M3 * p.platform_length_m**2 * p.platform_width_m**2
+    rho_l6 = rho_l4 * p.platform_length_m * p.platform_width_m
+    out = ["# The air's two paths with the gap's inertia: a trial\n",
+           f"Generated by `{command}` (method in its docstring); the reading is in "
+           "docs/validation_reading.md.\n",
+           f"{duration_s:g} s, free joint, the default model otherwise; seeds "
+           + ", ".join(map(str, SEEDS)) + " (per seed, separated by /). kappa_z = "
+           f"{kz:.4f}, kappa_t = {kt:.3g}. Tilt share 1: the local law (and with no inertia "
+           "the default model); by path: the bed's and the film's tilt shares "
+           f"({BETA_BED:.3f}, {film_share():.3f}). Inertia: the film path's air as a state "
+           "per mode, no gap floor. Tilt: sqrt 2 x RMS pitch.\n",
+           f"At a gap of one A the film's heave inertia is {kz * rho_l4 / a:.2g} kg, "
+           f"{kz * rho_l4 / a / p.mass_kg:.2f} M, and its tilt inertia {kt * rho_l6 / a:.2g} "
+           f"kg m^2, {kt * rho_l6 / a / pitch_inertia_kg_m2(p):.2f} of the mechanism's "
+           "against pitching; both go as 1/g.\n",
+           f"For scale, the wires' pitch dashpot at most {d_wire:.2g} N m s/rad, "
+           f"{d_wire / d_law:.1e} of the law's D_law = {d_law:.2g} on poppy seeds at 5.5 V.\n",
+           "| case | tilt share | film inertia | speed (cm/s) | one-period run (periods) | "
+           "its highest hop (A) | two-period run | hops per period | tilt (deg) |",
+           "|---" * 9 + "|"]
+    keys = (("speed_cm_s", ".1f"), ("period1_periods", "d"), ("period1_max_apex_a", ".2f"),
+            ("period2_periods", "d"), ("hops_per_period", ".2f"), ("tilt_deg", ".2f"))
+    for label, sub, volts in CASES:
+        for beta, inertia in variants():
+            runs = [r for r in rows if r["substrate"] == sub and r["voltage_v"] == volts
+                    and r["beta"] == beta and r["inertia"] == inertia]
+            cells = ["/".join(format(r[k], f) for r in runs) for k, f in keys]
+            out.append(f"| {label} | {beta_label(beta)} | {'yes' if inertia else 'no'} | "
+                       + " | ".join(cells) + " |")
+    return "\n".join(out) + "\n"
+
+
+def main(argv: list[str] | None = None) -> None:
+    args = parse_args(__doc__, argv)
+    cases = [(sub, volts, beta, inertia, seed, args.duration_s) for _, sub, volts in CASES
+             for beta, inertia in variants() for seed in SEEDS]
+    t0 = time.perf_counter()
+    rows = []
+    with ProcessPoolExecutor(max_workers=2) as pool:  # independent runs, one per core
+        for case, r in zip(cases, pool.map(run_case, cases), strict=True):
+            rows.append(r)
+            print(f"  {case[:5]}: {r['period1_periods']} one-period, tilt {r['tilt_deg']:.2f} "
+                  f"deg, {time.perf_counter() - t0:.0f} s", flush=True)
+    finish(markdown(rows, args.duration_s, command_line("film_inertia_trial", args.out)),
+           args.out)
+
+
+if __name__ == "__main__":
+    main()
