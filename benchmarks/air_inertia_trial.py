@@ -31,6 +31,7 @@ so the baseline's runs can differ by a period from the scorecard's recorder.
 from __future__ import annotations
 
 import functools
+import math
 import time
 from typing import Any
 
@@ -41,10 +42,12 @@ import scipy.sparse.linalg as spl
 from trial_common import SOFT_CONTACT, command_line, finish, parse_args, step_gait
 
 import hopper_mj
+from hopper_mj.physics import aero
 from hopper_mj.physics.params import HopperParams
 
 AIR_DENSITY_KG_M3 = 1.2
 DOF_Z, DOF_ROLL, DOF_PITCH = 2, 3, 4  # the free joint's world z and body-frame x, y rates
+MIN_GAP_A = 1e-3  # FilmInertia's state at smaller gaps: the film's resistance keeps it at ~0
 CASES: tuple[tuple[str, float, float, float], ...] = (
     # (substrate, voltage_v, strength against the estimate, gap floor g_0 in A)
     ("poppy", 5.5, 0.0, 0.5), ("poppy", 5.5, 0.5, 0.5), ("poppy", 5.5, 1.0, 0.5),
@@ -95,6 +98,59 @@ class AddedAir:
             f[DOF_Z] += 0.5 * (kz * vz**2 - kt * (wx**2 + wyr**2)) / g**2
             f[DOF_ROLL] += kt * vz * wx / g**2
             f[DOF_PITCH] += kt * vz * wyr / g**2
+
+
+class FilmInertia:
+    """The film path's air with its inertia where it acts, in the gap's path in parallel with
+    the bed's, one state per mode (benchmarks/film_inertia_trial.py's docstring): ``apply``
+    adds the difference from the quasi-static law and advances the states."""
+
+    def __init__(self, p: HopperParams, law: aero.AeroLaw, beta: float | tuple[float, float],
+                 kappa: tuple[float, float]) -> None:
+        beta_bed, beta_film = beta if isinstance(beta, tuple) else (beta, beta)
+        sc = p.suction
+        if not math.isfinite(sc.alpha_bed):
+            raise ValueError(f"substrate={p.substrate!r}: the trial needs a bed the air flows "
+                             "through (poppy, cornmeal, millet, salt)")
+        k = law.mass_kg * law.omega_rad_s
+        second = law.patch_weight @ law.patch_pos_m[:, :2] ** 2  # (sum w x^2, sum w y^2)
+        s_roll, s_pitch = float(second[1]), float(second[0])  # roll turns y into z
+        self.r_bed = np.array([k * sc.alpha_bed, beta_bed * k * sc.alpha_bed * s_roll,
+                               beta_bed * k * sc.alpha_bed * s_pitch])
+        self.r_film_at_a = np.array([k * sc.alpha_film, beta_film * k * sc.alpha_film * s_roll,
+                                     beta_film * k * sc.alpha_film * s_pitch])
+        lx, wy = p.platform_length_m, p.platform_width_m
+        rho = AIR_DENSITY_KG_M3
+        self.inertance_m = np.array([kappa[0] * rho * lx**2 * wy**2,
+                                     kappa[1] * rho * lx**3 * wy**3,
+                                     kappa[1] * rho * lx**3 * wy**3])  # x 1/g: kg, kg m^2
+        self.amplitude_m = p.amplitude_m
+        self.lag = np.zeros(3)  # u - u_qs: m/s, then rad/s (roll, pitch)
+        self.u_qs: np.ndarray | None = None  # the last step's quasi-static u
+
+    def apply(self, model: mujoco.MjModel, d: mujoco.MjData, gap_m: float) -> None:
+        """Add this step's force (qfrc_applied) and advance the states over the step."""
+        timestep_s = model.opt.timestep
+        g = max(gap_m, MIN_GAP_A * self.amplitude_m)
+        z = g / self.amplitude_m
+        rate = d.qvel[[DOF_Z, DOF_ROLL, DOF_PITCH]]
+        r_b, r_f, mass = self.r_bed, self.r_film_at_a / z**3, self.inertance_m / g
+        u_qs = r_b * rate / (r_b + r_f)
+        if self.u_qs is None:
+            self.u_qs = u_qs
+        u = u_qs + self.lag
+        force = r_b * self.lag
+        force[0] -= 0.5 * float(mass @ u**2) / g  # d/dg of the film's kinetic energy
+        d.qfrc_applied[[DOF_Z, DOF_ROLL, DOF_PITCH]] += force
+        # the lag w = u - u_qs: w' = -decay w - u_qs' + (v_z / g) u_qs, exactly over the step
+        # with u_qs' the last step's change (a thin film's fast decay leaves w ~ -u_qs' / decay)
+        decay = (r_b + r_f) / mass - rate[0] / g
+        drive = -(u_qs - self.u_qs) / timestep_s + rate[0] / g * u_qs
+        x = decay * timestep_s
+        gain = np.where(np.abs(x) > 1e-12, -np.expm1(-x) / np.where(x == 0, 1, decay),
+                        timestep_s)
+        self.lag = self.lag * np.exp(-x) + drive * gain
+        self.u_qs = u_qs
 
 
 def run_case(substrate: str, voltage_v: float, strength: float, floor_a: float, *,

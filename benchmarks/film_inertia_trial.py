@@ -51,106 +51,31 @@ from typing import Any
 
 import mujoco
 import numpy as np
-from air_inertia_trial import AIR_DENSITY_KG_M3, DOF_PITCH, DOF_ROLL, DOF_Z, square_integrals
-from tilt_film_trial import BETA_BED, beta_label, film_share, pitch_dashpots, scale_rotation_part
-from trial_common import command_line, finish, parse_args, step_gait
+import tilt_film_trial
+from air_inertia_trial import AIR_DENSITY_KG_M3, DOF_PITCH, square_integrals
+from tilt_film_trial import BETA_BED, beta_label, film_share, pitch_dashpots
+from trial_common import command_line, finish, parse_args
 
 import hopper_mj
-from hopper_mj.physics import aero
 from hopper_mj.physics.params import HopperParams
 
 SEEDS = (0, 1, 2)
 # Sec. 2's wires: 36 AWG (0.127 mm copper) in silicone, ~0.45 mm across (ours), 0.3 m hanging
 WIRE_COPPER_DIAMETER_M, WIRE_OUTER_DIAMETER_M, WIRE_HANGING_M = 0.127e-3, 0.45e-3, 0.3
 COPPER_KG_M3, SILICONE_KG_M3 = 8900.0, 1100.0
-MIN_GAP_A = 1e-3  # the film's state at smaller gaps: its resistance keeps it at ~0
 CASES: tuple[tuple[str, str, float], ...] = (
     ("poppy 5.5 V", "poppy", 5.5), ("millet 5.5 V", "millet", 5.5),
     ("cornmeal 3 V", "cornmeal", 3.0))
-
-
-class FilmInertia:
-    """The film path's air with its inertia, one state per mode (the module docstring):
-    ``apply`` adds the difference from the quasi-static law and advances the states."""
-
-    def __init__(self, p: HopperParams, law: aero.AeroLaw, beta: float | tuple[float, float],
-                 kappa: tuple[float, float]) -> None:
-        beta_bed, beta_film = beta if isinstance(beta, tuple) else (beta, beta)
-        sc = p.suction
-        if not math.isfinite(sc.alpha_bed):
-            raise ValueError(f"substrate={p.substrate!r}: the trial needs a bed the air flows "
-                             "through (poppy, cornmeal, millet, salt)")
-        k = law.mass_kg * law.omega_rad_s
-        second = law.patch_weight @ law.patch_pos_m[:, :2] ** 2  # (sum w x^2, sum w y^2)
-        s_roll, s_pitch = float(second[1]), float(second[0])  # roll turns y into z
-        self.r_bed = np.array([k * sc.alpha_bed, beta_bed * k * sc.alpha_bed * s_roll,
-                               beta_bed * k * sc.alpha_bed * s_pitch])
-        self.r_film_at_a = np.array([k * sc.alpha_film, beta_film * k * sc.alpha_film * s_roll,
-                                     beta_film * k * sc.alpha_film * s_pitch])
-        lx, wy = p.platform_length_m, p.platform_width_m
-        rho = AIR_DENSITY_KG_M3
-        self.inertance_m = np.array([kappa[0] * rho * lx**2 * wy**2,
-                                     kappa[1] * rho * lx**3 * wy**3,
-                                     kappa[1] * rho * lx**3 * wy**3])  # x 1/g: kg, kg m^2
-        self.amplitude_m = p.amplitude_m
-        self.lag = np.zeros(3)  # u - u_qs: m/s, then rad/s (roll, pitch)
-        self.u_qs: np.ndarray | None = None  # the last step's quasi-static u
-
-    def apply(self, d: mujoco.MjData, gap_m: float, timestep_s: float) -> None:
-        """Add this step's force (qfrc_applied) and advance the states over the step."""
-        g = max(gap_m, MIN_GAP_A * self.amplitude_m)
-        z = g / self.amplitude_m
-        rate = d.qvel[[DOF_Z, DOF_ROLL, DOF_PITCH]]
-        r_b, r_f, mass = self.r_bed, self.r_film_at_a / z**3, self.inertance_m / g
-        u_qs = r_b * rate / (r_b + r_f)
-        if self.u_qs is None:
-            self.u_qs = u_qs
-        u = u_qs + self.lag
-        force = r_b * self.lag
-        force[0] -= 0.5 * float(mass @ u**2) / g  # d/dg of the film's kinetic energy
-        d.qfrc_applied[[DOF_Z, DOF_ROLL, DOF_PITCH]] += force
-        # the lag w = u - u_qs: w' = -decay w - u_qs' + (v_z / g) u_qs, exactly over the step
-        # with u_qs' the last step's change (a thin film's fast decay leaves w ~ -u_qs' / decay)
-        decay = (r_b + r_f) / mass - rate[0] / g
-        drive = -(u_qs - self.u_qs) / timestep_s + rate[0] / g * u_qs
-        x = decay * timestep_s
-        gain = np.where(np.abs(x) > 1e-12, -np.expm1(-x) / np.where(x == 0, 1, decay),
-                        timestep_s)
-        self.lag = self.lag * np.exp(-x) + drive * gain
-        self.u_qs = u_qs
 
 
 def run_case(case: tuple[str, float, float | tuple[float, float], bool, int, float]
              ) -> dict[str, Any]:
     """One run: (substrate, voltage, tilt share, film inertia on, seed, duration)."""
     substrate, voltage_v, beta, inertia, seed, duration_s = case
-    p = HopperParams(substrate=substrate, voltage_v=voltage_v)
-    hop = hopper_mj.Hopper(p, seed=seed)
-    m, d = hop.model, hop.data
-    law = aero.law_of(m)
-    assert law is not None and law.winkler is not None, "the trial needs the Winkler bed"
-    film = FilmInertia(p, law, beta, square_integrals()) if inertia else None
-    pts = law.winkler.points[:, :3].T
-    n = int(round(duration_s / m.opt.timestep))
-    omega, a = p.omega_rad_s, p.amplitude_m
-    tau, gap_a, x_m, pitch = (np.empty(n) for _ in range(4))
-    contact = np.empty(n, dtype=bool)
-    with hop.suction():
-        gap_m = hop.gap_m
-        for i in range(n):
-            d.qfrc_applied[:] = 0.0
-            if beta != 1.0:
-                scale_rotation_part(law, m, d, beta)
-            if film is not None:
-                film.apply(d, gap_m, m.opt.timestep)
-            hop.step()  # raises SimulationDiverged, naming the time, if it goes unstable
-            xmat = d.xmat[law.body_id].reshape(3, 3)
-            lowest = d.xpos[law.body_id][2] + float((xmat[2] @ pts).min())
-            gap_m = hop.gap_m
-            tau[i], gap_a[i], x_m[i] = omega * d.time, gap_m / a, d.qpos[0]
-            pitch[i], contact[i] = hop.pitch_rad, lowest < law.bed.height_m
+    r = tilt_film_trial.run_case(substrate, voltage_v, {}, beta, duration_s=duration_s,
+                                 seed=seed, film_inertia=inertia)
     return {"substrate": substrate, "voltage_v": voltage_v, "beta": beta, "inertia": inertia,
-            "seed": seed, **step_gait(tau, gap_a, x_m, pitch, contact, omega)}
+            "seed": seed, **r}
 
 
 def wire_pitch_dashpot(platform_length_m: float) -> float:

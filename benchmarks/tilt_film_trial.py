@@ -54,7 +54,7 @@ from typing import Any
 
 import mujoco
 import numpy as np
-from air_inertia_trial import AddedAir, square_integrals
+from air_inertia_trial import AddedAir, FilmInertia, square_integrals
 from trial_common import command_line, finish, parse_args, step_gait
 
 import hopper_mj
@@ -104,11 +104,12 @@ def scale_rotation_part(law: aero.AeroLaw, m: mujoco.MjModel, d: mujoco.MjData,
 
 def run_case(substrate: str, voltage_v: float, overrides: dict[str, Any],
              beta: float | tuple[float, float], *, duration_s: float, seed: int,
-             air_strength: float = 0.0, air_floor_a: float = AIR_FLOORS_A[0]
-             ) -> dict[str, Any]:
+             air_strength: float = 0.0, air_floor_a: float = AIR_FLOORS_A[0],
+             film_inertia: bool = False) -> dict[str, Any]:
     """One 3D run with the rotation's suction scaled by beta (1: the default model), or
     with beta = (beta_bed, beta_film) by path_factor patch by patch; ``air_strength`` > 0
-    adds the air's inertia (AddedAir, gap floor ``air_floor_a`` in A)."""
+    adds the air's inertia (AddedAir, gap floor ``air_floor_a`` in A); ``film_inertia``
+    the film path's (FilmInertia, film_inertia_trial.py), after the tilt's scaling."""
     p = HopperParams(substrate=substrate, voltage_v=voltage_v, **overrides)
     hop = hopper_mj.Hopper(p, seed=seed)
     m, d = hop.model, hop.data
@@ -121,14 +122,18 @@ def run_case(substrate: str, voltage_v: float, overrides: dict[str, Any],
     tau, gap_a, x_m, pitch = (np.empty(n) for _ in range(4))
     contact = np.empty(n, dtype=bool)
     air = AddedAir(p, m, air_strength, air_floor_a, square_integrals()) if air_strength else None
+    film = FilmInertia(p, law, beta, square_integrals()) if film_inertia else None
     with hop.suction():
-        gap_m = hop.gap_m if air is not None else 0.0  # (no extra forward without the air)
+        # (no extra forward without the air)
+        gap_m = hop.gap_m if air is not None or film is not None else 0.0
         for i in range(n):
             d.qfrc_applied[:] = 0.0
             if air is not None:
                 air.apply(m, d, gap_m)
             if beta != 1.0:
                 scale_rotation_part(law, m, d, beta)
+            if film is not None:
+                film.apply(m, d, gap_m)
             hop.step()  # raises SimulationDiverged, naming the time, if it goes unstable
             xmat = d.xmat[body].reshape(3, 3)
             lowest = d.xpos[body][2] + float((xmat[2] @ pts).min())
