@@ -151,6 +151,8 @@ class YieldingBed:
         self.k_point, self.c_point = lys.stiffness_n_m / n**2, lys.damping_n_s_m / n**2
         # the model's friction: Hall's dashpot up to Coulomb's limit (else regularised Coulomb)
         self.ct_point = lys.shear_damping_n_s_m / n**2 if hall_dashpot else None
+        for share in tilt_share if isinstance(tilt_share, tuple) else (tilt_share,):
+            check_real("tilt_share", share, lo=0, lo_open=True, hi=1.0)
         self.tilt_share = tilt_share
         self.law = aero.law_of(model) if tilt_share != 1.0 else None
         self.area_point = p.platform_length_m * p.platform_width_m / n**2

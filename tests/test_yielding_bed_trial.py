@@ -158,7 +158,9 @@ def test_elastic_law_never_dents(trial):
 
 @pytest.mark.parametrize("law, name", [({"points_per_side": 1}, "points_per_side"),
                                        ({"friction_speed_m_s": 0.0}, "friction_speed_m_s"),
-                                       ({"friction_angle_deg": 70.0}, "friction_angle_deg")])
+                                       ({"friction_angle_deg": 70.0}, "friction_angle_deg"),
+                                       ({"tilt_share": 0.0}, "tilt_share"),
+                                       ({"tilt_share": (0.5, 1.5)}, "tilt_share")])
 def test_bad_law_gives_one_clear_error(trial, law, name):
     with pytest.raises(ValueError, match=name) as err:
         trial.yielding_hopper("poppy", 5.5, 12.6, None, **law)
