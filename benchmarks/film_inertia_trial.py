@@ -98,10 +98,11 @@ def pitch_inertia_kg_m2(p: HopperParams) -> float:
 
 
 def variants() -> list[tuple[float | tuple[float, float], bool]]:
-    """(tilt share, film inertia): the model; the model with the film's inertia; each path
-    its own tilt share without and with the film's inertia."""
+    """(tilt share, film inertia): the model; the model with the film's inertia; the bed's
+    share with it (docs/tilt_film_air.md's flat windows were at that share, with a floor);
+    each path its own tilt share without and with the film's inertia."""
     by_path = (BETA_BED, film_share())
-    return [(1.0, False), (1.0, True), (by_path, False), (by_path, True)]
+    return [(1.0, False), (1.0, True), (BETA_BED, True), (by_path, False), (by_path, True)]
 
 
 def markdown(rows: list[dict[str, Any]], duration_s: float, command: str) -> str:
@@ -118,9 +119,10 @@ def markdown(rows: list[dict[str, Any]], duration_s: float, command: str) -> str
            f"{duration_s:g} s, free joint, the default model otherwise; seeds "
            + ", ".join(map(str, SEEDS)) + " (per seed, separated by /). kappa_z = "
            f"{kz:.4f}, kappa_t = {kt:.3g}. Tilt share 1: the local law (and with no inertia "
-           "the default model); by path: the bed's and the film's tilt shares "
-           f"({BETA_BED:.3f}, {film_share():.3f}). Inertia: the film path's air as a state "
-           "per mode, no gap floor. Tilt: sqrt 2 x RMS pitch.\n",
+           f"the default model); {BETA_BED:.3f}: the bed's share at every gap; by path: the "
+           f"bed's and the film's tilt shares ({BETA_BED:.3f}, {film_share():.3f}). Inertia: "
+           "the film path's air as a state per mode, no gap floor. Tilt: sqrt 2 x RMS "
+           "pitch.\n",
            f"At a gap of one A the film's heave inertia is {kz * rho_l4 / a:.2g} kg, "
            f"{kz * rho_l4 / a / p.mass_kg:.2f} M, and its tilt inertia {kt * rho_l6 / a:.2g} "
            f"kg m^2, {kt * rho_l6 / a / pitch_inertia_kg_m2(p):.2f} of the mechanism's "

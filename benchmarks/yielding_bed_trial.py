@@ -273,8 +273,8 @@ def run_case(substrate: str, voltage_v: float, v_s: float, *, duration_s: float,
              aero_patches: int = SOFT_CONTACT["aero_patches"], stop_off_grid: bool = False,
              **law: Any) -> dict[str, Any]:
     """One 3D run on the force law: the gait, the bed's dents and the flat share; with
-    ``stop_off_grid`` a base that leaves the bed's grid (a tumbling one) ends the run there
-    ("ran_s") instead of raising."""
+    ``stop_off_grid`` a base that leaves the bed's grid (tumbling, or running away) ends the
+    run there ("ran_s") instead of raising."""
     hop, bed = yielding_hopper(substrate, voltage_v, v_s, seed, alpha_x=alpha_x,
                                motor_offset_m=motor_offset_m, aero_patches=aero_patches,
                                **law)
@@ -490,8 +490,8 @@ def tilt_markdown(rows: list[dict[str, Any]], duration_s: float, command: str) -
            f"the suction, 1 the local law (phi none and share 1 is the default model), "
            f"{BETA_BED:.3f} the air's bed path, by path each path its own "
            f"(tilt_film_trial.path_factor, film {film_share():.3f}). Tilt: sqrt 2 x RMS pitch. "
-           "Ran: the run's length, shorter where a tumbling base left the bed's grid "
-           f"({SURFACE_SPAN_M} m about the start).\n",
+           "Ran: the run's length, shorter where the base left the bed's grid "
+           f"({SURFACE_SPAN_M} m about the start) and the run ended there.\n",
            "| bed | phi (deg) | share | ran (s) | speed (cm/s) | one-period run (periods) | "
            "its highest hop (A) | two-period run | hops per period | tilt (deg) | "
            "deepest dent (A) |",
