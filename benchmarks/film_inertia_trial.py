@@ -45,8 +45,6 @@ hops per period and the tilt amplitude (O5).
 from __future__ import annotations
 
 import math
-import time
-from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
 import mujoco
@@ -54,7 +52,7 @@ import numpy as np
 import tilt_film_trial
 from air_inertia_trial import AIR_DENSITY_KG_M3, DOF_PITCH, square_integrals
 from tilt_film_trial import BETA_BED, beta_label, film_share, pitch_dashpots
-from trial_common import command_line, finish, parse_args
+from trial_common import command_line, finish, parse_args, run_parallel
 
 import hopper_mj
 from hopper_mj.physics.params import HopperParams
@@ -148,13 +146,7 @@ def main(argv: list[str] | None = None) -> None:
     args = parse_args(__doc__, argv)
     cases = [(sub, volts, beta, inertia, seed, args.duration_s) for _, sub, volts in CASES
              for beta, inertia in variants() for seed in SEEDS]
-    t0 = time.perf_counter()
-    rows = []
-    with ProcessPoolExecutor(max_workers=2) as pool:  # independent runs, one per core
-        for case, r in zip(cases, pool.map(run_case, cases), strict=True):
-            rows.append(r)
-            print(f"  {case[:5]}: {r['period1_periods']} one-period, tilt {r['tilt_deg']:.2f} "
-                  f"deg, {time.perf_counter() - t0:.0f} s", flush=True)
+    rows = run_parallel(run_case, cases)
     finish(markdown(rows, args.duration_s, command_line("film_inertia_trial", args.out)),
            args.out)
 

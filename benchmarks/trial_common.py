@@ -5,6 +5,9 @@ from __future__ import annotations
 
 import argparse
 import math
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
 import numpy as np
@@ -60,3 +63,17 @@ def finish(text: str, out: str | None) -> None:
     print(text)
     if out:
         atomic_write_bytes(out, text.encode())
+
+
+def run_parallel(run: Callable[[Any], dict[str, Any]], cases: Sequence[tuple[Any, ...]]
+                 ) -> list[dict[str, Any]]:
+    """``run`` over ``cases`` (each a tuple ending in the duration), two at a time (one per
+    core), in order, printing each case's one-period run and tilt as it comes."""
+    t0 = time.perf_counter()
+    rows = []
+    with ProcessPoolExecutor(max_workers=2) as pool:
+        for case, r in zip(cases, pool.map(run, cases), strict=True):
+            rows.append(r)
+            print(f"  {case[:-1]}: {r['period1_periods']} one-period, tilt {r['tilt_deg']:.2f} "
+                  f"deg, {time.perf_counter() - t0:.0f} s", flush=True)
+    return rows

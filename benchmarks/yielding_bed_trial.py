@@ -60,13 +60,12 @@ from __future__ import annotations
 
 import math
 import time
-from concurrent.futures import ProcessPoolExecutor
 from typing import Any, NamedTuple
 
 import mujoco
 import numpy as np
 from tilt_film_trial import BETA_BED, beta_label, film_share, scale_rotation_part
-from trial_common import SOFT_CONTACT, command_line, finish, parse_args, step_gait
+from trial_common import SOFT_CONTACT, command_line, finish, parse_args, run_parallel, step_gait
 
 import hopper_mj
 from hopper_core.validate import check_int, check_real
@@ -513,13 +512,7 @@ def tilt_markdown(rows: list[dict[str, Any]], duration_s: float, command: str) -
 def tilt_main(duration_s: float, out: str | None) -> None:
     cases = [(sub, seed, phi, share, duration_s) for sub in ("poppy", "millet")
              for phi, share in tilt_cases() for seed in TILT_SEEDS]
-    t0 = time.perf_counter()
-    with ProcessPoolExecutor(max_workers=2) as pool:  # independent runs, one per core
-        rows = []
-        for case, r in zip(cases, pool.map(tilt_run, cases), strict=True):
-            rows.append(r)
-            print(f"  {case[:4]}: {r['period1_periods']} one-period, tilt "
-                  f"{r['tilt_deg']:.2f} deg, {time.perf_counter() - t0:.0f} s", flush=True)
+    rows = run_parallel(tilt_run, cases)
     command = command_line("yielding_bed_trial", out, "--tilt-shares")
     finish(tilt_markdown(rows, duration_s, command), out)
 

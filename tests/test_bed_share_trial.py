@@ -1,0 +1,49 @@
+"""benchmarks/bed_share_trial.py: the porous half-space's Dirichlet-to-Neumann problem under
+the base, against the disc's closed forms and the local limit."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+
+@pytest.fixture(scope="module")
+def trial(load_benchmark):
+    return load_benchmark("bed_share_trial")
+
+
+def test_incompressible_disc_gives_its_closed_forms(trial):
+    """F = (4/3) R^3 (mu / kappa) v and the tilt share 8/15 (Dyda 2012; tilt_film_trial's
+    docstring), on a 32-cell grid: F within 3 % (the staircase edge), the share within 1 %."""
+    f, t, s2 = trial.impedances("disc", 0.0, cells=32)
+    radius = 1.0 / math.sqrt(math.pi)
+    assert f.real == pytest.approx(4.0 / 3.0 * radius**3, rel=3e-2)
+    assert abs(f.imag) < 1e-8 * abs(f)
+    assert (t / (f * s2)).real == pytest.approx(8.0 / 15.0, rel=1e-2)
+    assert s2 == pytest.approx(radius**2 / 4.0, rel=2e-2)  # a disc's int x^2 / area
+
+
+def test_a_fast_compressible_bed_is_the_local_law(trial):
+    """When omega L^2 / D is large the pressure stays within a skin far thinner than the
+    base, each cell's inflow follows its own pressure, and the tilt share against the heave
+    at that frequency tends to the local law's 1; the static share stays below."""
+    f, t, s2 = trial.impedances("square", 1e5, cells=32)
+    assert t.real / (f.real * s2) == pytest.approx(1.0, abs=0.03)
+    f0, t0, s20 = trial.impedances("square", 0.0, cells=32)
+    assert (t0 / (f0 * s20)).real < 0.6
+
+
+def test_compressibility_weakens_heave_more_than_tilt(trial):
+    """At poppy seeds' 5.5 V frequency the heave loses more of its damping than the tilt:
+    the gas reaches ~2 cm deep, the heave's pressure field deeper than the tilt's."""
+    k = trial.bed_factors("poppy", 5.5)
+    assert 1.0 < k["omega_l2_over_d"] < 50.0
+    assert 0.5 < k["heave"] < k["tilt"] < 1.0
+    assert k["share_dynamic"] > k["share_static"]
+
+
+def test_bad_shape_is_refused_in_one_line(trial):
+    with pytest.raises(ValueError, match="shape") as err:
+        trial.impedances("triangle", 0.0)
+    assert "\n" not in str(err.value)
