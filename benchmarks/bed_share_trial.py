@@ -43,7 +43,7 @@ import numpy as np
 import scipy.sparse.linalg as spl
 import tilt_film_trial
 from tilt_film_trial import BETA_BED
-from trial_common import command_line, finish, parse_args, run_parallel
+from trial_common import command_line, finish, parse_args, per_seed_cells, run_parallel
 
 from hopper_core import airflow, paper
 from hopper_core.estimates import permeability_m2
@@ -105,17 +105,18 @@ def bed_omega_l2_over_d(substrate: str, voltage_v: float) -> float:
 
 def bed_factors(substrate: str, voltage_v: float) -> dict[str, float]:
     """The square base's heave damping ratio, elastic part, tilt ratio and the two shares."""
+    omega_l2_over_d = bed_omega_l2_over_d(substrate, voltage_v)
     f0, t0, s2 = impedances("square", 0.0)
-    f, t, _ = impedances("square", bed_omega_l2_over_d(substrate, voltage_v))
-    return {"omega_l2_over_d": bed_omega_l2_over_d(substrate, voltage_v),
+    f, t, _ = impedances("square", omega_l2_over_d)
+    return {"omega_l2_over_d": omega_l2_over_d,
             "heave": (f / f0).real, "heave_elastic": (f / f0).imag, "tilt": (t / t0).real,
             "share_static": (t / (f0 * s2)).real, "share_dynamic": t.real / (f.real * s2)}
 
 
-def run(case: tuple[str, float, int, float]) -> dict[str, Any]:
-    """The model with the compressible bed's heave and tilt: (substrate, voltage, seed, s)."""
-    substrate, voltage_v, seed, duration_s = case
-    k = bed_factors(substrate, voltage_v)
+def run(case: tuple[str, float, dict[str, float], int, float]) -> dict[str, Any]:
+    """The model with the compressible bed's heave and tilt: (substrate, voltage, the bed's
+    bed_factors, seed, duration)."""
+    substrate, voltage_v, k, seed, duration_s = case
     alpha_0 = HopperParams(substrate=substrate, voltage_v=voltage_v).resolved_alpha_z
     r = tilt_film_trial.run_case(substrate, voltage_v, {"alpha_z": alpha_0 * k["heave"]},
                                  k["share_dynamic"], duration_s=duration_s, seed=seed)
@@ -154,13 +155,10 @@ def markdown(resolution: list[tuple[int, dict[str, tuple[complex, complex, float
             "| case | alpha_z x | share | speed (cm/s) | one-period run (periods) | its "
             "highest hop (A) | two-period run | hops per period | tilt (deg) |",
             "|---" * 9 + "|"]
-    keys = (("speed_cm_s", ".1f"), ("period1_periods", "d"), ("period1_max_apex_a", ".2f"),
-            ("period2_periods", "d"), ("hops_per_period", ".2f"), ("tilt_deg", ".2f"))
     for sub, volts in RUN_CASES:
         runs = [r for r in rows if r["substrate"] == sub and r["voltage_v"] == volts]
-        cells = ["/".join(format(r[key], f) for r in runs) for key, f in keys]
         out.append(f"| {sub} {volts:g} V | {runs[0]['heave']:.3f} | "
-                   f"{runs[0]['share_dynamic']:.3f} | " + " | ".join(cells) + " |")
+                   f"{runs[0]['share_dynamic']:.3f} | {per_seed_cells(runs)} |")
     return "\n".join(out) + "\n"
 
 
@@ -171,7 +169,9 @@ def main(argv: list[str] | None = None) -> None:
     beds = [(sub, volts, bed_factors(sub, volts)) for sub in ("poppy", "cornmeal", "millet")
             for volts in (3.0, 5.5)]
     print(f"  impedances: {time.perf_counter() - t0:.0f} s", flush=True)
-    cases = [(sub, volts, seed, args.duration_s) for sub, volts in RUN_CASES for seed in SEEDS]
+    factors = {(sub, volts): k for sub, volts, k in beds}
+    cases = [(sub, volts, factors[sub, volts], seed, args.duration_s) for sub, volts in RUN_CASES
+             for seed in SEEDS]
     rows = run_parallel(run, cases)
     finish(markdown(resolution, beds, rows, args.duration_s,
                     command_line("bed_share_trial", args.out)), args.out)

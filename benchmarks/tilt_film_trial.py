@@ -55,7 +55,7 @@ from typing import Any
 import mujoco
 import numpy as np
 from air_inertia_trial import AddedAir, FilmInertia, square_integrals
-from trial_common import command_line, finish, parse_args, step_gait
+from trial_common import command_line, finish, parse_args, per_seed_cells, step_gait
 
 import hopper_mj
 from hopper_mj.physics import aero
@@ -172,14 +172,9 @@ TABLE_HEAD = ("| case | beta | speed (cm/s) | one-period run (periods) | its hig
 
 def table(rows: list[dict[str, Any]]) -> str:
     """The rows' table, each cell per seed separated by /."""
-    def per_seed(r: dict[str, Any], key: str, fmt: str) -> str:
-        return "/".join(format(s[key], fmt) for s in r["seeds"])
-
     return TABLE_HEAD + "".join(
-        f"| {r['case']} | {beta_label(r['beta'])} | {per_seed(r, 'speed_cm_s', '.1f')} | "
-        f"{per_seed(r, 'period1_periods', 'd')} | {per_seed(r, 'period1_max_apex_a', '.2f')} | "
-        f"{per_seed(r, 'period2_periods', 'd')} | {per_seed(r, 'hops_per_period', '.2f')} | "
-        f"{per_seed(r, 'tilt_deg', '.2f')} |\n" for r in rows)
+        f"| {r['case']} | {beta_label(r['beta'])} | {per_seed_cells(r['seeds'])} |\n"
+        for r in rows)
 
 
 def markdown(rows: list[dict[str, Any]], threshold_rows: list[dict[str, Any]],

@@ -77,3 +77,14 @@ def run_parallel(run: Callable[[Any], dict[str, Any]], cases: Sequence[tuple[Any
             print(f"  {case[:-1]}: {r['period1_periods']} one-period, tilt {r['tilt_deg']:.2f} "
                   f"deg, {time.perf_counter() - t0:.0f} s", flush=True)
     return rows
+
+
+# the gait's columns in the trials' per-seed tables: (key, format)
+GAIT_COLUMNS = (("speed_cm_s", ".1f"), ("period1_periods", "d"), ("period1_max_apex_a", ".2f"),
+                ("period2_periods", "d"), ("hops_per_period", ".2f"), ("tilt_deg", ".2f"))
+
+
+def per_seed_cells(runs: Sequence[dict[str, Any]],
+                   columns: Sequence[tuple[str, str]] = GAIT_COLUMNS) -> str:
+    """Table cells, one per column, each the runs' values separated by /."""
+    return " | ".join("/".join(format(r[key], f) for r in runs) for key, f in columns)

@@ -65,7 +65,16 @@ from typing import Any, NamedTuple
 import mujoco
 import numpy as np
 from tilt_film_trial import BETA_BED, beta_label, film_share, scale_rotation_part
-from trial_common import SOFT_CONTACT, command_line, finish, parse_args, run_parallel, step_gait
+from trial_common import (
+    GAIT_COLUMNS,
+    SOFT_CONTACT,
+    command_line,
+    finish,
+    parse_args,
+    per_seed_cells,
+    run_parallel,
+    step_gait,
+)
 
 import hopper_mj
 from hopper_core.validate import check_int, check_real
@@ -495,17 +504,14 @@ def tilt_markdown(rows: list[dict[str, Any]], duration_s: float, command: str) -
            "its highest hop (A) | two-period run | hops per period | tilt (deg) | "
            "deepest dent (A) |",
            "|---" * 11 + "|"]
-    keys = (("ran_s", ".2f"), ("speed_cm_s", ".1f"), ("period1_periods", "d"),
-            ("period1_max_apex_a", ".2f"), ("period2_periods", "d"), ("hops_per_period", ".2f"),
-            ("tilt_deg", ".2f"), ("dent_max_a", ".2f"))
+    columns = (("ran_s", ".2f"), *GAIT_COLUMNS, ("dent_max_a", ".2f"))
     for sub in ("poppy", "millet"):
         for phi, share in tilt_cases():
             runs = [r for r in rows if r["substrate"] == sub and r["phi"] == phi
                     and r["tilt_share"] == share]
-            cells = ["/".join(format(r[k], f) for r in runs) for k, f in keys]
             label = "by path" if isinstance(share, tuple) else beta_label(share)
             out.append(f"| {sub} | {'none' if phi is None else f'{phi:g}'} | {label} | "
-                       + " | ".join(cells) + " |")
+                       + per_seed_cells(runs, columns) + " |")
     return "\n".join(out) + "\n"
 
 

@@ -3,7 +3,6 @@ path's air with its inertia, against the parallel paths' closed-form impedance."
 
 from __future__ import annotations
 
-import mujoco
 import numpy as np
 import pytest
 
@@ -62,12 +61,8 @@ def test_a_thin_film_hides_its_inertia_so_no_floor_is_needed(load_benchmark):
     r_b, r_f = film.r_bed[2], film.r_film_at_a[2] / 0.02**3
     assert abs(amp) < 1e-3 * r_b * r_f / (r_b + r_f)
     hop = hopper_mj.Hopper(HopperParams(substrate="poppy", voltage_v=5.5), seed=None)
-    m, d = hop.model, hop.data
-    mujoco.mj_forward(m, d)
-    unit, column = np.zeros(m.nv), np.zeros(m.nv)
-    unit[trial.DOF_PITCH] = 1.0
-    mujoco.mj_mulM(m, d, column, unit)  # the mass matrix's pitch column
-    assert film.inertance_m[2] / (0.02 * film.amplitude_m) > 5 * column[trial.DOF_PITCH]
+    pitch_inertia = load_benchmark("film_inertia_trial").pitch_inertia_kg_m2(hop)
+    assert film.inertance_m[2] / (0.02 * film.amplitude_m) > 5 * pitch_inertia
 
 
 def test_bad_substrate_is_refused_in_one_line(load_benchmark):
