@@ -31,6 +31,11 @@ The third table runs the model with both changes: alpha_z times the heave's Re F
 the rotation's part of that weaker law scaled to the share against it
 (tilt_film_trial.run_case). It covers the two 5.5 V gallops and cornmeal at 3 V, seeds 0-2,
 on the square base. The gas's elastic part is left out, as in the model.
+
+With --placements the trial runs O9's motor placements (docs/validation.md: raised 5 mm, 10
+mm off-centre along and across the travel, and 10 mm back) on poppy seeds at 5.5 V with both
+changes, beside the centred motor, seeds 0-2: does the centred, low motor stay the fastest
+where the compressible bed's tilt damping is the air's own?
 """
 
 from __future__ import annotations
@@ -48,6 +53,7 @@ from trial_common import command_line, finish, parse_args, per_seed_cells, run_p
 from hopper_core import airflow, paper
 from hopper_core.estimates import permeability_m2
 from hopper_core.validate import check_choice, check_int, check_real
+from hopper_mj.experiments.validation import HIGH_MOTOR_RAISE_M, MOTOR_OFFSET_M
 from hopper_mj.physics.params import HopperParams
 
 SHAPES = ("disc", "square")
@@ -56,42 +62,60 @@ PAD = 4  # the periodic grid is 4 bases wide
 RESOLUTIONS = (16, 32, 64)
 RUN_CASES = (("poppy", 5.5), ("millet", 5.5), ("cornmeal", 3.0))
 SEEDS = (0, 1, 2)
+PLACEMENTS: tuple[tuple[str, dict[str, Any]], ...] = (  # --placements: O9's, and 10 mm back
+    ("centred", {}),
+    (f"raised {1e3 * HIGH_MOTOR_RAISE_M:g} mm", {"motor_height_m": HopperParams().motor_height_m
+                                                 + HIGH_MOTOR_RAISE_M}),
+    (f"{1e3 * MOTOR_OFFSET_M:g} mm along", {"motor_offset_m": (MOTOR_OFFSET_M, 0.0)}),
+    (f"{1e3 * MOTOR_OFFSET_M:g} mm back", {"motor_offset_m": (-MOTOR_OFFSET_M, 0.0)}),
+    (f"{1e3 * MOTOR_OFFSET_M:g} mm across", {"motor_offset_m": (0.0, MOTOR_OFFSET_M)}))
+
+
+class BaseGrid:
+    """The base's cells on the periodic grid (lengths in L, mu / kappa = 1): ``solve(w)``
+    gives the pressure on the base's cells that draws the inflow ``w`` through the surface
+    there, p = 0 outside (the module docstring); ``x``, ``y`` are the cells' centres."""
+
+    def __init__(self, shape: str, omega_l2_over_d: float, cells: int = CELLS, pad: int = PAD):
+        check_choice("shape", shape, SHAPES)
+        check_real("omega_l2_over_d", omega_l2_over_d, lo=0.0)
+        n = check_int("cells", cells, lo=4, hi=512) * check_int("pad", pad, lo=2, hi=16)
+        self.shape, self.omega_l2_over_d, self.dx = shape, omega_l2_over_d, 1.0 / cells
+        x = (np.arange(n) - n / 2 + 0.5) * self.dx
+        xx, yy = np.meshgrid(x, x, indexing="ij")
+        inside = ((np.abs(xx) < 0.5) & (np.abs(yy) < 0.5) if shape == "square"
+                  else xx**2 + yy**2 < 1.0 / math.pi)
+        q = 2.0 * np.pi * np.fft.fftfreq(n, d=self.dx)
+        qx, qy = np.meshgrid(q, q, indexing="ij")
+        symbol = np.sqrt(qx**2 + qy**2 + 1j * omega_l2_over_d)
+        cell = np.flatnonzero(inside.ravel())
+        self.x, self.y = xx.ravel()[cell], yy.ravel()[cell]
+
+        def inflow(p: np.ndarray) -> np.ndarray:
+            full = np.zeros(n * n, dtype=complex)
+            full[cell] = p
+            return np.fft.ifft2(symbol * np.fft.fft2(full.reshape(n, n))).ravel()[cell]
+
+        self._op = spl.LinearOperator((cell.size, cell.size), matvec=inflow, dtype=complex)
+
+    def solve(self, w: np.ndarray) -> np.ndarray:
+        p, info = spl.gmres(self._op, np.asarray(w).astype(complex), rtol=1e-10, restart=200,
+                            maxiter=2000)
+        if info != 0:
+            raise RuntimeError(f"GMRES did not converge ({info}) for shape={self.shape!r}, "
+                               f"omega_l2_over_d={self.omega_l2_over_d:g}: refine or pad less")
+        return p
 
 
 def impedances(shape: str, omega_l2_over_d: float, cells: int = CELLS, pad: int = PAD
                ) -> tuple[complex, complex, float]:
     """(F / v, T / Omega, S2) of a base of area 1 (mu / kappa = 1, lengths in L): the
     heave's and the tilt's pressure integrals and int x^2 / area (the module docstring)."""
-    check_choice("shape", shape, SHAPES)
-    check_real("omega_l2_over_d", omega_l2_over_d, lo=0.0)
-    n = check_int("cells", cells, lo=4, hi=512) * check_int("pad", pad, lo=2, hi=16)
-    dx = 1.0 / cells
-    x = (np.arange(n) - n / 2 + 0.5) * dx
-    xx, yy = np.meshgrid(x, x, indexing="ij")
-    inside = ((np.abs(xx) < 0.5) & (np.abs(yy) < 0.5) if shape == "square"
-              else xx**2 + yy**2 < 1.0 / math.pi)
-    q = 2.0 * np.pi * np.fft.fftfreq(n, d=dx)
-    qx, qy = np.meshgrid(q, q, indexing="ij")
-    symbol = np.sqrt(qx**2 + qy**2 + 1j * omega_l2_over_d)
-    cell = np.flatnonzero(inside.ravel())
-
-    def inflow(p: np.ndarray) -> np.ndarray:
-        full = np.zeros(n * n, dtype=complex)
-        full[cell] = p
-        return np.fft.ifft2(symbol * np.fft.fft2(full.reshape(n, n))).ravel()[cell]
-
-    op = spl.LinearOperator((cell.size, cell.size), matvec=inflow, dtype=complex)
-    lever = xx.ravel()[cell]
-    out = []
-    for w in (np.ones(cell.size), lever):
-        p, info = spl.gmres(op, w.astype(complex), rtol=1e-10, restart=200, maxiter=2000)
-        if info != 0:
-            raise RuntimeError(f"GMRES did not converge ({info}) for shape={shape!r}, "
-                               f"omega_l2_over_d={omega_l2_over_d:g}: refine or pad less")
-        out.append(p)
-    area = dx * dx
-    return (complex(out[0].sum() * area), complex((out[1] * lever).sum() * area),
-            float((lever**2).mean()))
+    grid = BaseGrid(shape, omega_l2_over_d, cells, pad)
+    heave, tilt = grid.solve(np.ones(grid.x.size)), grid.solve(grid.x)
+    area = grid.dx * grid.dx
+    return (complex(heave.sum() * area), complex((tilt * grid.x).sum() * area),
+            float((grid.x**2).mean()))
 
 
 def bed_omega_l2_over_d(substrate: str, voltage_v: float) -> float:
@@ -117,8 +141,17 @@ def run(case: tuple[str, float, dict[str, float], int, float]) -> dict[str, Any]
     """The model with the compressible bed's heave and tilt: (substrate, voltage, the bed's
     bed_factors, seed, duration)."""
     substrate, voltage_v, k, seed, duration_s = case
+    return placed_run((substrate, voltage_v, {}, k, seed, duration_s))
+
+
+def placed_run(case: tuple[str, float, dict[str, Any], dict[str, float], int, float]
+               ) -> dict[str, Any]:
+    """As :func:`run`, with the design's ``overrides`` (substrate, voltage, overrides,
+    bed_factors, seed, duration); alpha_z is the default design's, times the heave's ratio."""
+    substrate, voltage_v, overrides, k, seed, duration_s = case
     alpha_0 = HopperParams(substrate=substrate, voltage_v=voltage_v).resolved_alpha_z
-    r = tilt_film_trial.run_case(substrate, voltage_v, {"alpha_z": alpha_0 * k["heave"]},
+    r = tilt_film_trial.run_case(substrate, voltage_v,
+                                 {**overrides, "alpha_z": alpha_0 * k["heave"]},
                                  k["share_dynamic"], duration_s=duration_s, seed=seed)
     return {"substrate": substrate, "voltage_v": voltage_v, "seed": seed, **k, **r}
 
@@ -162,8 +195,42 @@ def markdown(resolution: list[tuple[int, dict[str, tuple[complex, complex, float
     return "\n".join(out) + "\n"
 
 
+def placements_markdown(rows: list[dict[str, Any]], k: dict[str, float], duration_s: float,
+                        command: str) -> str:
+    """--placements: each motor placement's gait per seed, and its speed against the
+    centred motor's from the same seed."""
+    n = len(SEEDS)
+    centred = rows[:n]
+    out = ["# O9's motor placements on the compressible bed: a trial\n",
+           f"Generated by `{command}` (method in its docstring); the reading is in "
+           "docs/validation_reading.md.\n",
+           f"Poppy seeds at 5.5 V, {duration_s:g} s, free joint, seeds "
+           + ", ".join(map(str, SEEDS)) + f" (per seed, separated by /): alpha_z x "
+           f"{k['heave']:.3f} (the default design's), the rotation's part at the share "
+           f"{k['share_dynamic']:.3f}. Tilt: sqrt 2 x RMS pitch.\n",
+           "| motor | speed (cm/s) | one-period run (periods) | its highest hop (A) | "
+           "two-period run | hops per period | tilt (deg) | speed / centred's |",
+           "|---" * 8 + "|"]
+    for i, (label, _) in enumerate(PLACEMENTS):
+        runs = rows[i * n:(i + 1) * n]
+        ratio = "/".join(f"{r['speed_cm_s'] / c['speed_cm_s']:.2f}"
+                         for r, c in zip(runs, centred, strict=True))
+        out.append(f"| {label} | {per_seed_cells(runs)} | {ratio} |")
+    return "\n".join(out) + "\n"
+
+
 def main(argv: list[str] | None = None) -> None:
-    args = parse_args(__doc__, argv)
+    args = parse_args(__doc__, argv, {"--placements": "O9's motor placements on poppy seeds "
+                                      "at 5.5 V with both changes (the docstring)"})
+    if args.placements:
+        k = bed_factors("poppy", 5.5)
+        cases = [("poppy", 5.5, overrides, k, seed, args.duration_s)
+                 for _, overrides in PLACEMENTS for seed in SEEDS]
+        rows = run_parallel(placed_run, cases)
+        finish(placements_markdown(rows, k, args.duration_s,
+                                   command_line("bed_share_trial", args.out, "--placements")),
+               args.out)
+        return
     t0 = time.perf_counter()
     resolution = [(n, {s: impedances(s, 0.0, cells=n) for s in SHAPES}) for n in RESOLUTIONS]
     beds = [(sub, volts, bed_factors(sub, volts)) for sub in ("poppy", "cornmeal", "millet")

@@ -37,6 +37,18 @@ is the same three pieces welded (no hinges): the same discretisation. The timest
 model's or smaller, so that a wing's explicit bed dashpot and spring stay resolved (the wings
 are light: 60-160 mg). Poppy seeds at 5.5 V, free joint, seed 0, the model's alpha_x (0) and
 bed (V_s 12.6 m/s); the gait is measured as the other trials do (events from contact).
+
+With --tilt-shares the centred platform runs (seeds 0-2, the model's seeded start) with the
+air's tilt share beta in place of the local law's 1 (benchmarks/tilt_film_trial.py): the
+suction each patch feels from its velocity relative to the strip's frame origin (the
+platform's tilt and the foam's bending together) is scaled by beta, evaluated at each step's
+start and held through its RK4 stages as qfrc_applied, as tilt_film_trial.py does. Two
+shares: the incompressible bed's 8/15, and the compressible bed's at the motor's frequency
+with its weaker heave (alpha_z x Re F / F(0), the share against that heave;
+benchmarks/bed_share_trial.py); the local law's 1 from the same seeds beside. The bending
+gets the tilt's share: a bent base's own share is not computed, so the trial asks whether
+the foam's bending and its loss keep the platform flat where the rigid one rocks, not how
+flat.
 """
 
 from __future__ import annotations
@@ -46,12 +58,15 @@ import math
 import time
 from typing import Any
 
+import bed_share_trial
 import mujoco
 import numpy as np
-from trial_common import command_line, finish, parse_args, step_gait
+import tilt_film_trial
+from tilt_film_trial import BETA_BED
+from trial_common import command_line, finish, parse_args, per_seed_cells, run_parallel, step_gait
 
 from hopper_core.validate import check_real
-from hopper_mj.engine.stepper import base_gap_m
+from hopper_mj.engine.stepper import base_gap_m, start_data
 from hopper_mj.engine.trajectory import TRANSIENT_TAU, attitude_rad
 from hopper_mj.physics import aero, native
 from hopper_mj.physics import bed as hbed
@@ -65,6 +80,7 @@ LOSS_FACTOR = 0.1
 LOSS_FACTORS_SENSITIVITY = (0.03, 0.3)  # polystyrene's to a lossy polyethylene's (docstring)
 SENSITIVITY_MODULUS_PA = 1e6  # the softest foam, where the loss factor matters most
 SENSITIVITY_OFFSETS_M = (0.0, -10e-3)  # centred, and the offset whose overhang resonates
+SHARE_SEEDS = (0, 1, 2)  # --tilt-shares: the seeded starts of the other trials
 OFFSETS_ALONG_M = (0.0, -10e-3, -5e-3, 5e-3, 10e-3)  # as docs/validation.md's O9 scan
 PATCHES = 8  # suction patches and bed points a side: 5 mm cells, whole cells on each piece
 WINGS = ("wing_rear", "wing_front")
@@ -87,15 +103,35 @@ def cantilever_frequency_hz(modulus_pa: float, p: HopperParams, length_m: float)
             * math.sqrt(modulus_pa * inertia / (per_length * length_m**4)))
 
 
+def bending_pitch_dashpot_n_m_s(modulus_pa: float, p: HopperParams, length_m: float,
+                                 hinge_x_m: float, loss_factor: float) -> float:
+    """The pitch dashpot (N m s/rad) that one overhang's bending loss puts on the rigid
+    platform pitching at the motor's omega: the wing (I_w = m l^2 / 3 about its hinge, spring
+    k, dashpot c = eta k / omega) driven by the pitch, I_w phi'' + c phi' + k phi =
+    -(I_w + m (l / 2) x_h) theta'' (x_h the hinge's lever about the pitch axis), takes
+    c |phi|^2 omega^2 / 2 a cycle's mean, the dashpot D = c |phi / theta|^2's."""
+    omega = p.omega_rad_s
+    mass = p.foam_density_kg_m3 * p.platform_width_m * p.platform_thickness_m * length_m
+    inertia = mass * length_m**2 / 3.0
+    k = hinge_stiffness_n_m_rad(modulus_pa, p, length_m)
+    c = loss_factor * k / omega
+    drive = (inertia + 0.5 * mass * length_m * abs(hinge_x_m)) * omega**2
+    return c * drive**2 / ((k - inertia * omega**2) ** 2 + (c * omega) ** 2)
+
+
 class Pieces:
     """The split platform: its model, the law on each piece, the start state."""
 
-    def __init__(self, p: HopperParams, modulus_pa: float | None, loss_factor: float):
+    def __init__(self, p: HopperParams, modulus_pa: float | None, loss_factor: float, *,
+                 seed: int | None = None, tilt_share: float = 1.0):
+        check_real("tilt_share", tilt_share, lo=0.0, lo_open=True, hi=1.0)
+        self.tilt_share = tilt_share
         spec = hm.build_spec(p)
         start = hbed.compile_spec(spec)
         key = start.key(hm.KEYFRAME)
-        joint_qpos = {n: key.qpos[q] for n, (q, _) in _joint_slices(start).items()}
-        joint_qvel = {n: key.qvel[v] for n, (_, v) in _joint_slices(start).items()}
+        d0, _ = start_data(start, p, seed)  # the keyframe, jittered by the seed
+        joint_qpos = {n: d0.qpos[q] for n, (q, _) in _joint_slices(start).items()}
+        joint_qvel = {n: d0.qvel[v] for n, (_, v) in _joint_slices(start).items()}
         spec.delete(spec.key(hm.KEYFRAME))
         half_l, half_w, half_t = 0.5 * p.platform_length_m, 0.5 * p.platform_width_m, \
             0.5 * p.platform_thickness_m
@@ -195,6 +231,24 @@ class Pieces:
                 raise RuntimeError("the native law found a bed it cannot read")
             mujoco.mj_applyFT(m, d, f, t, d.xpos[law.body_id], law.body_id, d.qfrc_passive)
 
+    def scale_rotation_part(self, m: mujoco.MjModel, d: mujoco.MjData) -> None:
+        """Set qfrc_applied to (tilt_share - 1) x each piece's suction at its patches'
+        velocities relative to the strip's frame origin (the law is linear in the velocity),
+        from ``d``'s positions and velocities; held through the step's RK4 stages, as in
+        tilt_film_trial.scale_rotation_part."""
+        d.qfrc_applied[:] = 0.0
+        vel6 = np.empty(6)
+        mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_XBODY, self.laws[0].body_id, vel6, 0)
+        origin_vel = vel6[3:].copy()
+        for law in self.laws:
+            b = law.body_id
+            mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_XBODY, b, vel6, 0)
+            r, f = law.patch_forces(d.xpos[b], d.xmat[b].reshape(3, 3), vel6[3:] - origin_vel,
+                                    vel6[:3])
+            f *= self.tilt_share - 1.0
+            mujoco.mj_applyFT(m, d, f.sum(axis=1), np.cross(r.T, f.T).sum(axis=0), d.xpos[b],
+                              b, d.qfrc_applied)
+
     def touching(self) -> bool:
         """Whether any point of any piece is below the bed (positions of the last step)."""
         d = self.data
@@ -244,12 +298,18 @@ def _joint_slices(m: mujoco.MjModel) -> dict[str, tuple[slice, slice]]:
 
 
 def run_case(offset_m: float, modulus_pa: float | None, *, duration_s: float,
-             loss_factor: float = LOSS_FACTOR) -> dict[str, Any]:
-    """One run: the gait, the wings' flexure (RMS hinge angle, deg) and the timestep."""
+             loss_factor: float = LOSS_FACTOR, seed: int | None = None,
+             tilt_share: float = 1.0, alpha_z_factor: float = 1.0) -> dict[str, Any]:
+    """One run: the gait, the wings' flexure (RMS hinge angle, deg) and the timestep; from
+    the keyframe (``seed`` None) or the seeded start, the tilt's suction scaled by
+    ``tilt_share`` and alpha_z by ``alpha_z_factor``."""
     check_real("loss_factor", loss_factor, lo=0.0, hi=1.0)
+    check_real("alpha_z_factor", alpha_z_factor, lo=0.0, lo_open=True, hi=1.0)
     p = HopperParams(substrate="poppy", voltage_v=5.5, motor_offset_m=(offset_m, 0.0),
                      aero_patches=PATCHES, winkler_points=PATCHES)
-    pieces = Pieces(p, modulus_pa, loss_factor)
+    if alpha_z_factor != 1.0:
+        p = dataclasses.replace(p, alpha_z=alpha_z_factor * p.resolved_alpha_z)
+    pieces = Pieces(p, modulus_pa, loss_factor, seed=seed, tilt_share=tilt_share)
     m, d = pieces.model, pieces.data
     m.opt.timestep = pieces.stable_timestep_s()
     n = int(round(duration_s / m.opt.timestep))
@@ -258,14 +318,22 @@ def run_case(offset_m: float, modulus_pa: float | None, *, duration_s: float,
     slices = _joint_slices(m)
     hinges = [slices[w][0].start if w in slices else -1 for w in WINGS]
     bend = np.zeros((n, 2))
+    scaled = tilt_share != 1.0
+    if scaled:
+        mujoco.mj_forward(m, d)
     mujoco.set_mjcb_passive(pieces)
     try:
         for i in range(n):
+            if scaled:
+                pieces.scale_rotation_part(m, d)
             mujoco.mj_step(m, d)
             if not np.isfinite(d.qpos).all():
                 raise RuntimeError(f"offset {offset_m:g} m, E {modulus_pa}: the state went "
                                    f"non-finite at t = {d.time:.4f} s; lower the timestep")
             mujoco.mj_kinematics(m, d)
+            if scaled:  # the velocities of the new state, for the next step's scaling
+                mujoco.mj_comPos(m, d)
+                mujoco.mj_comVel(m, d)
             t[i], pose[i] = d.time, d.qpos[:7]
             contact[i] = pieces.touching()
             for k, adr in enumerate(hinges):
@@ -283,6 +351,7 @@ def run_case(offset_m: float, modulus_pa: float | None, *, duration_s: float,
     freq = {w: (cantilever_frequency_hz(modulus_pa, p, pieces.wing_length_m[w])
                 if modulus_pa is not None else math.inf) for w in WINGS}
     return {"offset_m": offset_m, "modulus_pa": modulus_pa, "loss_factor": loss_factor,
+            "seed": seed, "tilt_share": tilt_share, "alpha_z_factor": alpha_z_factor,
             "dt": m.opt.timestep,
             "rear_m": pieces.wing_length_m["wing_rear"],
             "front_m": pieces.wing_length_m["wing_front"],
@@ -339,8 +408,64 @@ def markdown(rows: list[dict[str, Any]], duration_s: float, command: str) -> str
     return "\n".join(out)
 
 
+def share_run(case: tuple[float | None, float, float, int, float]) -> dict[str, Any]:
+    """--tilt-shares: one centred run (modulus or None, tilt share, alpha_z factor, seed,
+    duration)."""
+    modulus_pa, share, alpha_z_factor, seed, duration_s = case
+    return run_case(0.0, modulus_pa, duration_s=duration_s, seed=seed, tilt_share=share,
+                    alpha_z_factor=alpha_z_factor)
+
+
+def share_markdown(rows: list[dict[str, Any]], factors: dict[str, float], duration_s: float,
+                   command: str) -> str:
+    """--tilt-shares: the centred platform per foam modulus and share, per seed."""
+    p = HopperParams(substrate="poppy", voltage_v=5.5)
+    overhang_m = 0.5 * (p.platform_length_m - p.motor_diameter_m)
+    hinge_x_m = 0.5 * p.motor_diameter_m
+    dashpots = {e: 2.0 * bending_pitch_dashpot_n_m_s(e, p, overhang_m, hinge_x_m, LOSS_FACTOR)
+                for e in FOAM_MODULI_PA}
+    d_law = tilt_film_trial.pitch_dashpots("poppy", 5.5)[0]
+    out = [f"# A platform that flexes, with the air's tilt shares: a trial\n\nGenerated by "
+           f"`{command}` (method in its docstring); the reading is in "
+           "docs/validation_reading.md.\n",
+           f"{duration_s:g} s runs, poppy seeds at 5.5 V, free joint, the motor centred, loss "
+           f"factor {LOSS_FACTOR:g}, seeds {', '.join(map(str, SHARE_SEEDS))} (per seed, "
+           "separated by /). Share 1 is the local law (the model's); 8/15 the incompressible "
+           "bed's; the compressible bed's at the motor's frequency (benchmarks/"
+           f"bed_share_trial.py: omega L^2 / D {factors['omega_l2_over_d']:.2f}) is "
+           f"{factors['share_dynamic']:.3f} with alpha_z x {factors['heave']:.3f}. Bend: the "
+           "RMS hinge angle of the rear / front overhang, per seed.\n",
+           "The bending's loss as a pitch dashpot on the rigid platform at the motor's "
+           "frequency (both overhangs, bending_pitch_dashpot_n_m_s): "
+           + "; ".join(f"E {e / 1e6:g} MPa: {d:.2g} N m s/rad" for e, d in dashpots.items())
+           + f"; the local law's at contact D_law = {d_law:.2g} "
+           "(benchmarks/tilt_film_trial.py).\n",
+           "| E (MPa) | f_1 (Hz) | tilt share | alpha_z x | speed (cm/s) | one-period run "
+           "(periods) | its highest hop (A) | two-period run | hops per period | tilt (deg) | "
+           "bend (deg) |", "|---" * 11 + "|"]
+    groups: dict[tuple[float | None, float], list[dict[str, Any]]] = {}
+    for r in rows:
+        groups.setdefault((r["modulus_pa"], r["tilt_share"]), []).append(r)
+    for (e, share), runs in groups.items():
+        f = "-" if e is None else f"{runs[0]['f_front_hz']:.0f}"
+        bends = "/".join(f"{r['bend_rear_deg']:.2f} {r['bend_front_deg']:.2f}" for r in runs)
+        out.append(f"| {'rigid' if e is None else f'{e / 1e6:g}'} | {f} | {share:.3f} | "
+                   f"{runs[0]['alpha_z_factor']:.3f} | {per_seed_cells(runs)} | {bends} |")
+    return "\n".join(out) + "\n"
+
+
 def main(argv: list[str] | None = None) -> None:
-    args = parse_args(__doc__, argv)
+    args = parse_args(__doc__, argv, {"--tilt-shares": "the centred platform with the air's "
+                                      "tilt shares, seeds 0-2 (the docstring)"})
+    if args.tilt_shares:
+        k = bed_share_trial.bed_factors("poppy", 5.5)
+        shares = ((1.0, 1.0), (BETA_BED, 1.0), (k["share_dynamic"], k["heave"]))
+        cases = [(e, share, heave, seed, args.duration_s) for e in (None, *FOAM_MODULI_PA)
+                 for share, heave in shares for seed in SHARE_SEEDS]
+        rows = run_parallel(share_run, cases)
+        command = command_line("flexible_platform_trial", args.out, "--tilt-shares")
+        finish(share_markdown(rows, k, args.duration_s, command), args.out)
+        return
     runs = [(x, e, LOSS_FACTOR) for e in (None, *FOAM_MODULI_PA) for x in OFFSETS_ALONG_M]
     runs += [(x, SENSITIVITY_MODULUS_PA, eta) for eta in LOSS_FACTORS_SENSITIVITY
              for x in SENSITIVITY_OFFSETS_M]

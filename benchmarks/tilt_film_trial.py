@@ -45,11 +45,17 @@ one-period run and its highest hop (O2: >= 10 periods within 2 A), the longest t
 run (O4 on cornmeal at 3 V), hops per period and the tilt amplitude (O5: below 1 deg).
 Touchdowns from the Winkler bed's points (any point below the plane), so runs can differ by
 a period from the scorecard's recorder.
+
+With --where the trial asks where the flat gallop needs the law's tilt damping: the two 5.5 V
+gallops run with the bed's share on the patches on one side of a gap and the law's 1 on
+the other (ShareByGap): the law's in contact only (patches at or below the bed, gap <= 0)
+or in flight only (gap > 0), and the same split at the cutoff height h.
 """
 
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from typing import Any
 
 import mujoco
@@ -75,6 +81,23 @@ AIR_STRENGTH = 1.0  # the air-inertia trial's estimate
 AIR_FLOORS_A = (0.5, 0.25, 1.0)  # its gap floors g_0 (A), the central one first
 
 
+class ShareByGap:
+    """The rotation's share ``below`` on patches with gap <= ``gap_a`` (A), ``above`` on
+    the others (--where)."""
+
+    __slots__ = ("below", "above", "gap_a")
+
+    def __init__(self, below: float, above: float, gap_a: float):
+        self.below, self.above, self.gap_a = below, above, gap_a
+
+    def factor(self, gap_a: np.ndarray) -> np.ndarray:
+        return np.where(gap_a <= self.gap_a, self.below, self.above)
+
+
+Share = float | tuple[float, float] | ShareByGap  # uniform, by path, or split at a gap
+WHERE_GAPS = ("0", "h")  # --where: the split at contact and at the cutoff height
+
+
 def path_factor(gap_a: np.ndarray, h: float, beta_bed: float, beta_film: float) -> np.ndarray:
     """The rotation's share per patch when the bed's and the film's paths are scaled apart:
     the law's 1 / alpha = (1 + (z/h)^3) / alpha_0 becomes (1 / beta_bed + (z/h)^3 /
@@ -84,18 +107,20 @@ def path_factor(gap_a: np.ndarray, h: float, beta_bed: float, beta_film: float) 
 
 
 def scale_rotation_part(law: aero.AeroLaw, m: mujoco.MjModel, d: mujoco.MjData,
-                        beta: float | tuple[float, float]) -> None:
+                        beta: Share) -> None:
     """Add (beta - 1) x the suction's part from the platform's rotation (the law's patch
     forces at the patches' rotational velocities alone; by path_factor per patch for a
-    (beta_bed, beta_film) pair) to qfrc_applied."""
+    (beta_bed, beta_film) pair, by the patch's gap for a ShareByGap) to qfrc_applied."""
     body = law.body_id
     vel6 = np.empty(6)
     mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_XBODY, body, vel6, 0)
     xpos, xmat = d.xpos[body], d.xmat[body].reshape(3, 3)
     r, f = law.patch_forces(xpos, xmat, np.zeros(3), vel6[:3])  # rotation's part alone
-    if isinstance(beta, tuple):
+    if isinstance(beta, (tuple, ShareByGap)):
         gap = height_above_bed_m(law.bed, (r + xpos[:, None]).T) / law.amplitude_m
-        f = f * (path_factor(gap, law.h, *beta) - 1.0)
+        share = beta.factor(gap) if isinstance(beta, ShareByGap) else path_factor(
+            gap, law.h, *beta)
+        f = f * (share - 1.0)
     else:
         f = f * (beta - 1.0)
     mujoco.mj_applyFT(m, d, f.sum(axis=1), np.cross(r.T, f.T).sum(axis=0), xpos, body,
@@ -103,13 +128,16 @@ def scale_rotation_part(law: aero.AeroLaw, m: mujoco.MjModel, d: mujoco.MjData,
 
 
 def run_case(substrate: str, voltage_v: float, overrides: dict[str, Any],
-             beta: float | tuple[float, float], *, duration_s: float, seed: int,
+             beta: Share, *, duration_s: float, seed: int,
              air_strength: float = 0.0, air_floor_a: float = AIR_FLOORS_A[0],
-             film_inertia: bool = False) -> dict[str, Any]:
+             film_inertia: bool = False,
+             extra: Callable[[aero.AeroLaw, mujoco.MjModel, mujoco.MjData], None] | None = None
+             ) -> dict[str, Any]:
     """One 3D run with the rotation's suction scaled by beta (1: the default model), or
     with beta = (beta_bed, beta_film) by path_factor patch by patch; ``air_strength`` > 0
     adds the air's inertia (AddedAir, gap floor ``air_floor_a`` in A); ``film_inertia``
-    the film path's (FilmInertia, film_inertia_trial.py), after the tilt's scaling."""
+    the film path's (FilmInertia, film_inertia_trial.py), after the tilt's scaling;
+    ``extra(law, m, d)`` adds its own forces to qfrc_applied before each step."""
     p = HopperParams(substrate=substrate, voltage_v=voltage_v, **overrides)
     hop = hopper_mj.Hopper(p, seed=seed)
     m, d = hop.model, hop.data
@@ -134,6 +162,8 @@ def run_case(substrate: str, voltage_v: float, overrides: dict[str, Any],
                 scale_rotation_part(law, m, d, beta)
             if film is not None:
                 film.apply(m, d, gap_m)
+            if extra is not None:
+                extra(law, m, d)
             hop.step()  # raises SimulationDiverged, naming the time, if it goes unstable
             xmat = d.xmat[body].reshape(3, 3)
             lowest = d.xpos[body][2] + float((xmat[2] @ pts).min())
@@ -161,7 +191,9 @@ def film_share() -> float:
     return 12.0 * kappa_t / kappa_z
 
 
-def beta_label(beta: float | tuple[float, float]) -> str:
+def beta_label(beta: Share) -> str:
+    if isinstance(beta, ShareByGap):
+        return (f"{beta.below:.3g} at gap <= {beta.gap_a:.3g} A, {beta.above:.3g} above")
     return (f"{beta:.3g}" if not isinstance(beta, tuple)
             else f"by path ({beta[0]:.3g} bed, {beta[1]:.3g} film)")
 
@@ -204,9 +236,23 @@ def markdown(rows: list[dict[str, Any]], threshold_rows: list[dict[str, Any]],
     return head + table(rows) + scan + table(threshold_rows)
 
 
+def where_markdown(rows: list[dict[str, Any]], duration_s: float, command: str) -> str:
+    """--where: the two 5.5 V gallops with the law's tilt damping on one side of a gap."""
+    return (f"# Where the flat gallop needs the law's tilt damping: a trial\n\nGenerated by "
+            f"`{command}` (method in its docstring); the reading is in "
+            "docs/validation_reading.md.\n\n"
+            f"beta_bed = {BETA_BED:.3f}; {duration_s:g} s, free joint, the default bed, seeds "
+            f"{', '.join(map(str, SEEDS))} (per seed, separated by /). Each run gives the law's "
+            "tilt damping (beta 1) to the patches on one side of a gap (per patch, A) and the "
+            "bed's share to the others; the tables of docs/tilt_film.md have both beds at "
+            "beta 1 and at beta_bed everywhere.\n\n" + table(rows))
+
+
 def main(argv: list[str] | None = None) -> None:
     args = parse_args(__doc__, argv, {"--air-inertia": "the 5.5 V gallops with the air's "
-                                      "inertia as well (the docstring)"})
+                                      "inertia as well (the docstring)",
+                                      "--where": "the law's tilt damping in contact or in "
+                                      "flight only (the docstring)"})
     beta_film = film_share()
     betas: tuple[float | tuple[float, float], ...] = (1.0, BETA_BED, beta_film,
                                                        (BETA_BED, beta_film))
@@ -231,6 +277,17 @@ def main(argv: list[str] | None = None) -> None:
                       f"{time.perf_counter() - t0:.1f} s", flush=True)
         return rows
 
+    if args.where:
+        rows = []
+        for label, substrate, voltage_v, overrides in THRESHOLD_CASES:
+            h = HopperParams(substrate=substrate, voltage_v=voltage_v).resolved_h_m
+            for split in WHERE_GAPS:
+                gap_a = 0.0 if split == "0" else h
+                for beta in (ShareByGap(1.0, BETA_BED, gap_a), ShareByGap(BETA_BED, 1.0, gap_a)):
+                    rows += scan(((label, substrate, voltage_v, overrides),), (beta,))
+        command = command_line("tilt_film_trial", args.out, "--where")
+        finish(where_markdown(rows, args.duration_s, command), args.out)
+        return
     if args.air_inertia:
         rows = scan(THRESHOLD_CASES, (1.0, BETA_BED, (BETA_BED, beta_film)))
         for floor_a in AIR_FLOORS_A[1:]:

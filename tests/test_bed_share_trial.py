@@ -47,3 +47,16 @@ def test_bad_shape_is_refused_in_one_line(trial):
     with pytest.raises(ValueError, match="shape") as err:
         trial.impedances("triangle", 0.0)
     assert "\n" not in str(err.value)
+
+
+def test_the_placements_are_the_scorecards_o9_designs(trial):
+    """--placements runs the scorecard's O9 motor placements (and 10 mm back), no others."""
+    from hopper_mj.experiments.validation import _run_specs
+
+    specs = _run_specs()
+    o9 = [{key: v for key, v in specs[name].items() if key.startswith("motor_")}
+          for name in ("motor_high", "motor_offset", "motor_offset_across")]
+    placed = [overrides for _, overrides in trial.PLACEMENTS]
+    assert placed[0] == {}
+    assert [placed[1], placed[2], placed[4]] == o9
+    assert placed[3] == {"motor_offset_m": (-o9[1]["motor_offset_m"][0], 0.0)}

@@ -49,6 +49,39 @@ def test_the_laws_patch_forces_split_into_translations_and_rotations_part():
     np.testing.assert_allclose(lin + rot, full, rtol=0, atol=1e-15 * np.abs(full).max())
 
 
+def test_a_share_by_gap_is_each_sides_uniform_share_where_it_holds(load_benchmark):
+    """ShareByGap gives ``below`` up to its gap and ``above`` past it; with one share on both
+    sides its wrench is the uniform share's, and split at a gap it is the uniform shares'
+    on each side's patches (tested by the sum of the two splits)."""
+    import mujoco
+
+    t = load_benchmark("tilt_film_trial")
+    split = t.ShareByGap(1.0, 0.5, 0.2)
+    np.testing.assert_array_equal(split.factor(np.array([-0.1, 0.0, 0.2, 0.21, 3.0])),
+                                  [1.0, 1.0, 1.0, 0.5, 0.5])
+    hop = hopper_mj.Hopper(HopperParams(substrate="poppy", voltage_v=5.5), seed=0)
+    m, d = hop.model, hop.data
+    law = aero.law_of(m)
+    assert law is not None
+    d.qpos[3:7] = [np.cos(0.01), 0.0, np.sin(0.01), 0.0]  # pitched 1.15 deg: gaps differ
+    d.qvel[:6] = [0.1, 0.0, -0.05, 0.2, -3.0, 0.1]
+    mujoco.mj_forward(m, d)
+
+    def wrench(beta) -> np.ndarray:
+        d.qfrc_applied[:] = 0.0
+        t.scale_rotation_part(law, m, d, beta)
+        return d.qfrc_applied[:6].copy()
+
+    uniform = wrench(0.5)
+    assert np.abs(uniform).max() > 1e-5
+    np.testing.assert_allclose(wrench(t.ShareByGap(0.5, 0.5, 0.3)), uniform, rtol=1e-12)
+    gap_a = 0.3
+    low, high = wrench(t.ShareByGap(0.5, 1.0, gap_a)), wrench(t.ShareByGap(1.0, 0.5, gap_a))
+    assert np.abs(low).max() > 1e-3 * np.abs(uniform).max()
+    assert np.abs(high).max() > 1e-3 * np.abs(uniform).max()
+    np.testing.assert_allclose(low + high, uniform, rtol=0, atol=1e-12 * np.abs(uniform).max())
+
+
 def _half_laplacian(f, x0: float, y0: float) -> float:
     """(-Delta)^(1/2) f at (x0, y0) in the plane: (1 / 2 pi) int (f(x) - f(y)) / |x - y|^3,
     symmetrised about x so the integrand is finite; f vanishes beyond radius 1."""
