@@ -68,13 +68,14 @@ def finish(text: str, out: str | None) -> None:
 def run_parallel(run: Callable[[Any], dict[str, Any]], cases: Sequence[tuple[Any, ...]]
                  ) -> list[dict[str, Any]]:
     """``run`` over ``cases`` (each a tuple ending in the duration), two at a time (one per
-    core), in order, printing each case's one-period run and tilt as it comes."""
+    core), in order, printing each case's scalars, one-period run and tilt as it comes."""
     t0 = time.perf_counter()
     rows = []
     with ProcessPoolExecutor(max_workers=2) as pool:
         for case, r in zip(cases, pool.map(run, cases), strict=True):
             rows.append(r)
-            print(f"  {case[:-1]}: {r['period1_periods']} one-period, tilt {r['tilt_deg']:.2f} "
+            shown = tuple(c for c in case[:-1] if isinstance(c, (str, int, float)))
+            print(f"  {shown}: {r['period1_periods']} one-period, tilt {r['tilt_deg']:.2f} "
                   f"deg, {time.perf_counter() - t0:.0f} s", flush=True)
     return rows
 

@@ -60,3 +60,16 @@ def test_the_placements_are_the_scorecards_o9_designs(trial):
     assert placed[0] == {}
     assert [placed[1], placed[2], placed[4]] == o9
     assert placed[3] == {"motor_offset_m": (-o9[1]["motor_offset_m"][0], 0.0)}
+
+
+def test_the_placements_table_names_the_fastest_placement_per_seed(trial):
+    gait = {"period1_periods": 10, "period1_max_apex_a": 1.0, "period2_periods": 0,
+            "hops_per_period": 1.0, "tilt_deg": 0.5}
+    speeds = {0: (30.0, 10.0, 20.0), 1: (-5.0, 12.0, 2.0), 3: (1.0, 1.0, 40.0)}
+    rows = [{**gait, "speed_cm_s": speeds.get(i, (0.0, 0.0, 0.0))[s]}
+            for i in range(len(trial.PLACEMENTS)) for s in range(len(trial.SEEDS))]
+    text = trial.placements_markdown(rows, {"heave": 0.845, "share_dynamic": 0.616}, 2.0, "cmd")
+    labels = [label for label, _ in trial.PLACEMENTS]
+    assert (f"seed 0: {labels[0]} (30.0 cm/s); seed 1: {labels[1]} (12.0 cm/s); "
+            f"seed 2: {labels[3]} (40.0 cm/s).") in text
+    assert text.count("\n| ") == len(trial.PLACEMENTS) + 1  # header and one row each
