@@ -100,3 +100,18 @@ def test_the_field_needs_the_models_own_law(trial, law):
 
     with pytest.raises(ValueError, match="alpha_x"):
         trial.PressureField(dataclasses.replace(law, alpha_x=0.1), None, field_film=False)
+
+
+def test_a_level_base_has_no_heave_torque_and_the_laws_own_tilt_damping(trial, law, static):
+    """At zero tilt the heave makes no torque (symmetry) and the local law's tilt torque is
+    its heave, c(g_0); tilted, the heave makes one, in both."""
+    local = trial.PressureField(law, None, field_film=False)
+    field = trial.PressureField(law, static, field_film=True)
+    for g0 in (0.0, 0.3, 1.0):
+        c = float(suction_cutoff(g0, law="cubic", h=law.h))
+        heave, torque, tilt = trial.tilted_response(local, g0, 0.0)
+        assert heave == pytest.approx(c, rel=1e-12) and tilt == pytest.approx(c, rel=1e-12)
+        assert abs(torque) < 1e-12
+        assert abs(trial.tilted_response(field, g0, 0.0)[1]) < 1e-10
+    for f in (local, field):
+        assert abs(trial.tilted_response(f, 0.5, np.radians(0.5))[1]) > 1e-2
