@@ -119,7 +119,9 @@ def main() -> None:
         if getattr(args, name) < 1:
             ap.error(f"--{name.replace('_', '-')}={getattr(args, name)}: must be at least 1")
 
-    p = HopperParams()  # the default: the suction and the Winkler bed
+    # the local law's parts (the plane path) and the Winkler bed; the default model's suction
+    # is the pressure field, whose cost bench_step.py prints
+    p = HopperParams(suction_model="local", aero_patches=8)
     m = build_model(p)
     h = harness()
     states, ctrl = recorded_states(m, args.states)

@@ -3,7 +3,9 @@
 Prints, for the default model (poppy seeds, 5.5 V, free joint, RK4, so the passive
 callback runs 4 times per step), all in this one process and as ratios:
   - free runs from the start keyframe: the bare MuJoCo step (no callback), with the
-    native (C) suction callback, with the native law evaluated but not applied ("dry": the
+    native (C) suction callback, the same with the local suction law (suction_model="local":
+    what the pressure field's solve costs),
+        with the native law evaluated but not applied ("dry": the
     callback's own cost, without the extra constraint-solver work the suction's forces
     cause), with the Python reference callback; MuJoCo's profiling timers off in every row
     (as hopper_mj steps: hopper_mj.physics.callback.timers_off), and one more bare row with
@@ -35,6 +37,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import copy
+import dataclasses
 import random
 import statistics
 import time
@@ -230,14 +233,16 @@ def main() -> None:
     dt = m.opt.timestep
     time_steps(m, 1000, "native")  # build/load the library outside the timings
     print(f"model: poppy 5.5 V, joint={p.joint}, RK4, dt={dt:g} s, cutoff={p.cutoff}, "
-          f"{p.aero_patches ** 2} patches; native plane path in "
+          f"{p.aero_patches ** 2} patches, suction {p.resolved_suction_model}; native lanes in "
           f"{'AVX2 lanes' if native.simd_path() else 'plain C lanes'}")
 
     # --- free runs ----------------------------------------------------------------------
     staged = copy.copy(m)  # the same model with MuJoCo's (empty) constraint stage run
     staged.opt.disableflags &= ~int(mujoco.mjtDisableBit.mjDSBL_CONSTRAINT)
+    local = build_model(dataclasses.replace(p, suction_model="local"))
     rows = {"bare mj_step (no callback)": ("none", args.steps, False, m),
             "mj_step + native C callback": ("native", args.steps, False, m),
+            "mj_step + native, the local law": ("native", args.steps, False, local),
             "mj_step + native, dry (no force)": ("dry", args.steps, False, m),
             "mj_step + Python callback": ("python", args.python_steps, False, m),
             "bare, constraint stage not skipped": ("none", args.steps, False, staged),

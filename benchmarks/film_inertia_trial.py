@@ -52,7 +52,7 @@ import numpy as np
 import tilt_film_trial
 from air_inertia_trial import DOF_PITCH, FilmInertia, square_integrals
 from tilt_film_trial import BETA_BED, beta_label, film_share, pitch_dashpots
-from trial_common import command_line, finish, parse_args, per_seed_cells, run_parallel
+from trial_common import LOCAL_LAW, command_line, finish, parse_args, per_seed_cells, run_parallel
 
 import hopper_mj
 from hopper_mj.physics import aero
@@ -106,7 +106,7 @@ def variants() -> list[tuple[float | tuple[float, float], bool]]:
 def markdown(rows: list[dict[str, Any]], duration_s: float, command: str) -> str:
     kz, kt = square_integrals()
     d_law, _ = pitch_dashpots("poppy", 5.5)
-    p = HopperParams(substrate="poppy", voltage_v=5.5)
+    p = HopperParams(substrate="poppy", voltage_v=5.5, **LOCAL_LAW)
     hop = hopper_mj.Hopper(p, seed=None)
     law = aero.law_of(hop.model)
     assert law is not None

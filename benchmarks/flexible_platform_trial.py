@@ -63,7 +63,15 @@ import mujoco
 import numpy as np
 import tilt_film_trial
 from tilt_film_trial import BETA_BED
-from trial_common import command_line, finish, parse_args, per_seed_cells, run_parallel, step_gait
+from trial_common import (
+    LOCAL_LAW,
+    command_line,
+    finish,
+    parse_args,
+    per_seed_cells,
+    run_parallel,
+    step_gait,
+)
 
 from hopper_core.validate import check_real
 from hopper_mj.engine.stepper import base_gap_m, start_data
@@ -208,7 +216,8 @@ class Pieces:
         base = np.array(m.numeric_data[m.numeric_adr[nid]:m.numeric_adr[nid]
                                        + m.numeric_size[nid]])
         n_patch, n_point = int(base[3]), int(base[13])
-        rows = base[aero.HEADER_SIZE:].reshape(n_patch + n_point, aero.PATCH_STRIDE)
+        rows = base[aero.HEADER_SIZE:aero.HEADER_SIZE + aero.PATCH_STRIDE * (n_patch + n_point)
+                    ].reshape(n_patch + n_point, aero.PATCH_STRIDE)
         out = []
         for body, origin_x, span in self._cuts:
             r = rows.copy()
@@ -217,7 +226,7 @@ class Pieces:
             data = base.copy()
             data[1] = body
             data[18:22] = aero.point_extent(r[n_patch:])
-            data[aero.HEADER_SIZE:] = r.ravel()
+            data[aero.HEADER_SIZE:aero.HEADER_SIZE + r.size] = r.ravel()
             out.append(data)
         return out
 
@@ -306,7 +315,7 @@ def run_case(offset_m: float, modulus_pa: float | None, *, duration_s: float,
     check_real("loss_factor", loss_factor, lo=0.0, hi=1.0)
     check_real("alpha_z_factor", alpha_z_factor, lo=0.0, lo_open=True, hi=1.0)
     p = HopperParams(substrate="poppy", voltage_v=5.5, motor_offset_m=(offset_m, 0.0),
-                     aero_patches=PATCHES, winkler_points=PATCHES)
+                     **{**LOCAL_LAW, "aero_patches": PATCHES}, winkler_points=PATCHES)
     if alpha_z_factor != 1.0:
         p = dataclasses.replace(p, alpha_z=alpha_z_factor * p.resolved_alpha_z)
     pieces = Pieces(p, modulus_pa, loss_factor, seed=seed, tilt_share=tilt_share)

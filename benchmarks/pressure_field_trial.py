@@ -55,11 +55,12 @@ import numpy as np
 import stability_table
 import tilt_film_trial
 from bed_share_trial import PLACEMENTS, BaseGrid, bed_omega_l2_over_d
-from trial_common import command_line, finish, parse_args, per_seed_cells, run_parallel
+from trial_common import LOCAL_LAW, command_line, finish, parse_args, per_seed_cells, run_parallel
 
 import hopper_mj
 from hopper_mj.physics import aero
 from hopper_mj.physics.params import HopperParams
+from hopper_mj.physics.pressure_field import assemble_film, film_faces
 from hopper_mj.physics.surface import height_above_bed_m
 
 PATCHES = 8  # the model's suction patches a side (aero_patches)
@@ -89,31 +90,13 @@ def bed_resistance(omega_l2_over_d: float, n: int = PATCHES, fine: int = FINE) -
     return out
 
 
-def film_faces(n: int = PATCHES) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The n x n patches' neighbour pairs (a, b) and each patch's number of edge faces."""
-    k = np.arange(n * n).reshape(n, n)
-    a = np.concatenate([k[:-1, :].ravel(), k[:, :-1].ravel()])
-    b = np.concatenate([k[1:, :].ravel(), k[:, 1:].ravel()])
-    edges = np.zeros((n, n))
-    edges[0, :] += 1
-    edges[-1, :] += 1
-    edges[:, 0] += 1
-    edges[:, -1] += 1
-    return a, b, edges.ravel()
-
-
 def film_operator(cubes: np.ndarray, faces: tuple[np.ndarray, np.ndarray, np.ndarray]
                   ) -> np.ndarray:
-    """-div(g^3 grad p) on the patches (unnormalised) for the patches' g^3 ``cubes``."""
-    a, b, edges = faces
-    face = 0.5 * (cubes[a] + cubes[b])
-    op = np.zeros((cubes.size, cubes.size))
-    np.add.at(op, (a, a), face)
-    np.add.at(op, (b, b), face)
-    np.add.at(op, (a, b), -face)
-    np.add.at(op, (b, a), -face)
-    op[np.diag_indices(cubes.size)] += 2.0 * edges * cubes  # half a cell to p = 0
-    return op
+    """-div(g^3 grad p) on the patches (unnormalised) for the patches' g^3 ``cubes``, a face
+    carrying the mean of its two patches' g^3: this trial's rule (the model's,
+    hopper_mj.physics.pressure_field.film_operator, conducts as the linear channel)."""
+    a, b, _ = faces
+    return assemble_film(0.5 * (cubes[a] + cubes[b]), cubes, faces)
 
 
 class PressureField:
@@ -303,8 +286,8 @@ def main(argv: list[str] | None = None) -> None:
                                       "--coupling": "the law's and the fields' forces on a "
                                       "tilted base, no runs (the docstring)"})
     if args.coupling:
-        law = aero.law_of(hopper_mj.Hopper(HopperParams(substrate="poppy",
-                                                        voltage_v=5.5)).model)
+        law = aero.law_of(hopper_mj.Hopper(HopperParams(substrate="poppy", voltage_v=5.5,
+                                                        **LOCAL_LAW)).model)
         assert law is not None
         finish(coupling_markdown(law, bed_resistance(0.0), command_line(
             "pressure_field_trial", args.out, "--coupling")), args.out)
@@ -320,7 +303,8 @@ def main(argv: list[str] | None = None) -> None:
     static = bed_resistance(0.0)
     beds = {(sub, volts): bed_resistance(bed_omega_l2_over_d(sub, volts)) for sub, volts in CASES}
     print(f"  resistance matrices: {time.perf_counter() - t0:.0f} s", flush=True)
-    law = aero.law_of(hopper_mj.Hopper(HopperParams(substrate="poppy", voltage_v=5.5)).model)
+    law = aero.law_of(hopper_mj.Hopper(HopperParams(substrate="poppy", voltage_v=5.5,
+                                                    **LOCAL_LAW)).model)
     assert law is not None
     shares = {"incompressible bed": tilt_share(PressureField(law, static, field_film=False)),
               "film (gaps 3 A)": film_tilt_share(PressureField(law, None, field_film=True))}

@@ -18,12 +18,13 @@ Prints the rate's range over the rotor's angle and small tilts, then one line pe
 from __future__ import annotations
 
 import argparse
+import ctypes
 from typing import Any
 
 import mujoco
 import numpy as np
 
-from hopper_mj.physics import aero
+from hopper_mj.physics import aero, native
 from hopper_mj.physics import bed as hbed
 from hopper_mj.physics import model as hm
 from hopper_mj.physics.params import HopperParams
@@ -38,6 +39,7 @@ def probe(timestep_s: float, **params: Any) -> dict[str, float]:
     on the model of ``params`` with this timestep."""
     p = HopperParams(timestep_s=timestep_s, **params)
     m = hbed.compile_spec(hm.build_spec(p))  # without build_model's check: see what it refuses
+    native.verify(m, aero.reference_wrench)  # the C law is the Python law's, to rounding
     d = mujoco.MjData(m)
     mujoco.mj_resetDataKeyframe(m, d, 0)
     d.qvel[:] = 0.0
@@ -47,9 +49,11 @@ def probe(timestep_s: float, **params: Any) -> dict[str, float]:
     body = law.body_id
     stages: list[np.ndarray] = []
 
-    def passive(mm: mujoco.MjModel, dd: mujoco.MjData) -> None:  # the Python law, watched
+    library = native.library()
+
+    def passive(mm: mujoco.MjModel, dd: mujoco.MjData) -> None:  # the native law, watched
         stages.append(dd.qvel[3:6].copy())
-        aero.passive_callback(mm, dd)
+        library.hopper_aero_passive(ctypes.c_void_p(mm._address), ctypes.c_void_p(dd._address))
 
     ends = []
     mujoco.set_mjcb_passive(passive)

@@ -61,7 +61,7 @@ from typing import Any
 import mujoco
 import numpy as np
 from air_inertia_trial import AddedAir, FilmInertia, square_integrals
-from trial_common import command_line, finish, parse_args, per_seed_cells, step_gait
+from trial_common import LOCAL_LAW, command_line, finish, parse_args, per_seed_cells, step_gait
 
 import hopper_mj
 from hopper_mj.physics import aero
@@ -138,7 +138,7 @@ def run_case(substrate: str, voltage_v: float, overrides: dict[str, Any],
     adds the air's inertia (AddedAir, gap floor ``air_floor_a`` in A); ``film_inertia``
     the film path's (FilmInertia, film_inertia_trial.py), after the tilt's scaling;
     ``extra(law, m, d)`` adds its own forces to qfrc_applied before each step."""
-    p = HopperParams(substrate=substrate, voltage_v=voltage_v, **overrides)
+    p = HopperParams(substrate=substrate, voltage_v=voltage_v, **{**LOCAL_LAW, **overrides})
     hop = hopper_mj.Hopper(p, seed=seed)
     m, d = hop.model, hop.data
     law = aero.law_of(m)
@@ -176,8 +176,8 @@ def run_case(substrate: str, voltage_v: float, overrides: dict[str, Any],
 def pitch_dashpots(substrate: str, voltage_v: float) -> tuple[float, float]:
     """(D_law, D_bed), N m s/rad: the law's pitch damping at contact, M omega alpha_z
     sum w_k x_k^2 over the patches, and the Winkler bed's in full contact, c sum w_j x_j^2."""
-    law = aero.law_of(hopper_mj.Hopper(HopperParams(substrate=substrate,
-                                                    voltage_v=voltage_v)).model)
+    law = aero.law_of(hopper_mj.Hopper(HopperParams(substrate=substrate, voltage_v=voltage_v,
+                                                    **LOCAL_LAW)).model)
     assert law is not None and law.winkler is not None, "the trial needs the Winkler bed"
     pts = law.winkler.points
     d_law = law.mass_kg * law.omega_rad_s * law.alpha_z * float(

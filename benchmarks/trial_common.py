@@ -15,11 +15,16 @@ import numpy as np
 from hopper_core.metrics import gait_stretches
 from hopper_mj.engine.trajectory import TRANSIENT_TAU
 from hopper_mj.io import atomic_write_bytes
+from hopper_mj.physics.params import LOCAL_LAW_MODEL
 
 # The model these trials ran on: MuJoCo's soft bed contact (contact="soft") with the alpha_x
 # fitted on it, and the suction on 4 x 4 patches; the model's own is now the Winkler bed with
 # alpha_x refitted to 0 and 8 x 8 patches.
-SOFT_CONTACT = {"contact": "soft", "alpha_x": 0.022, "aero_patches": 4}
+SOFT_CONTACT = {"contact": "soft", "alpha_x": 0.022, "aero_patches": 4,
+                "suction_model": "local"}
+# The model the Winkler-bed trials ran on (the local suction law); the model's own suction is
+# now the pressure field (hopper_mj.physics.pressure_field) with alpha_x refitted on it.
+LOCAL_LAW = LOCAL_LAW_MODEL
 MIN_DURATION_S = 0.1  # a few tens of periods after the 10-period transient
 
 

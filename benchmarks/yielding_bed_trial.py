@@ -267,7 +267,7 @@ def yielding_hopper(substrate: str, voltage_v: float, v_s: float, seed: int | No
     p = HopperParams(substrate=substrate, voltage_v=voltage_v, bed_shear_wave_speed_m_s=v_s,
                      alpha_x=alpha_x, motor_offset_m=motor_offset_m,
                      contact="soft",  # its contact switched off below
-                     aero_patches=aero_patches)
+                     aero_patches=aero_patches, suction_model="local")
     model = hbed.compile_spec(hm.build_spec(p, suction_plugin=True))
     bed = model.geom("bed").id
     model.geom_contype[bed] = model.geom_conaffinity[bed] = 0

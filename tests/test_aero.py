@@ -109,7 +109,7 @@ def test_rotating_platform_patch_velocities(model):
 
 
 def test_cubic_cutoff_and_far_away_platform():
-    p = HopperParams(alpha_z=2.0, alpha_x=0.0, cutoff="cubic", h_m=0.5)
+    p = HopperParams(alpha_z=2.0, alpha_x=0.0, cutoff="cubic", h_m=0.5, suction_model="local")
     m = build_model(p)
     gap, vz = 0.5 * p.amplitude_m, -0.2
     d = _data(m, z_gap=gap, vel=(0, 0, vz))

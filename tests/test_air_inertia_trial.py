@@ -32,10 +32,10 @@ def test_added_air_sets_lubrications_masses_and_kirchhoffs_velocity_forces(load_
     roll and pitch; the forces (m_a' vz^2 - I_a' w^2) / 2 on z and I_a' vz w on the tilts
     (primes: kz and kt over (g + g_0)^2); none below the bed; nothing at strength 0."""
     import hopper_mj
-    from hopper_mj.physics.params import HopperParams
+    from hopper_mj.physics.params import LOCAL_LAW_MODEL, HopperParams
 
     t = load_benchmark("air_inertia_trial")
-    p = HopperParams(substrate="poppy", voltage_v=5.5)
+    p = HopperParams(substrate="poppy", voltage_v=5.5, **LOCAL_LAW_MODEL)
     hop = hopper_mj.Hopper(p, seed=0)
     m, d = hop.model, hop.data
     base = m.dof_armature.copy()

@@ -40,13 +40,15 @@ def test_grid_moment_form_is_the_lane_sums_law_to_rounding(bench, patches):
     the largest component on tilted, spinning states for 16 patches (the torque's
     cancellation between patches is where the two orders differ most), on one and on several
     lane groups; the rounding of a sum grows with its n^2 terms (12 x 12: 6.7e-13)."""
-    m = build_model(HopperParams(contact="soft", aero_patches=patches))  # the suction alone
+    m = build_model(HopperParams(contact="soft", aero_patches=patches,
+                                 suction_model="local"))  # the suction alone
     h = bench.harness()
     assert bench.grid_difference(h, m, _tilted_moving_states(m, 200)) < 1e-13 * patches**2 / 16
 
 
 def test_every_part_is_timed_on_the_default_model(bench):
-    m = build_model(HopperParams(contact="soft"))  # the suction alone: the parts it times
+    m = build_model(HopperParams(contact="soft", suction_model="local",
+                                 aero_patches=8))  # the suction alone: the parts it times
     d = mujoco.MjData(m)
     mujoco.mj_resetDataKeyframe(m, d, m.key(KEYFRAME).id)
     mujoco.mj_forward(m, d)
@@ -66,7 +68,7 @@ def test_bed_points_are_counted_and_timed_by_the_laws_own_tests(bench):
     extent is clear of the bed, and times add_bed_forces."""
     from hopper_mj.physics.aero import AeroLaw
 
-    m = build_model(HopperParams())
+    m = build_model(HopperParams(suction_model="local", aero_patches=8))
     law = AeroLaw.from_model(m)
     d = mujoco.MjData(m)
     h = bench.harness()

@@ -8,14 +8,14 @@ import pytest
 
 import hopper_mj
 from hopper_mj.physics import aero
-from hopper_mj.physics.params import HopperParams
+from hopper_mj.physics.params import LOCAL_LAW_MODEL, HopperParams
 
 
 def pitch_response(trial, gap_a: float, beta=(8 / 15, 0.33), periods: int = 6,
                    steps_per_period: int = 4000):
     """Drive the pitch rate as cos(omega t) at a fixed gap (no heave) and return (the
     correction torque's complex amplitude over the last two periods, the film, omega)."""
-    p = HopperParams(substrate="poppy", voltage_v=5.5)
+    p = HopperParams(substrate="poppy", voltage_v=5.5, **LOCAL_LAW_MODEL)
     hop = hopper_mj.Hopper(p, seed=None)
     m, d = hop.model, hop.data
     film = trial.FilmInertia(p, aero.law_of(m), beta, trial.square_integrals())
@@ -60,7 +60,8 @@ def test_a_thin_film_hides_its_inertia_so_no_floor_is_needed(load_benchmark):
     amp, film, _ = pitch_response(trial, 0.02)
     r_b, r_f = film.r_bed[2], film.r_film_at_a[2] / 0.02**3
     assert abs(amp) < 1e-3 * r_b * r_f / (r_b + r_f)
-    hop = hopper_mj.Hopper(HopperParams(substrate="poppy", voltage_v=5.5), seed=None)
+    hop = hopper_mj.Hopper(HopperParams(substrate="poppy", voltage_v=5.5, **LOCAL_LAW_MODEL),
+                           seed=None)
     pitch_inertia = load_benchmark("film_inertia_trial").pitch_inertia_kg_m2(hop)
     assert film.inertance_m[2] / (0.02 * film.amplitude_m) > 5 * pitch_inertia
 

@@ -11,7 +11,7 @@ import pytest
 
 from hopper_mj.physics import aero
 from hopper_mj.physics import model as hm
-from hopper_mj.physics.params import HopperParams
+from hopper_mj.physics.params import LOCAL_LAW_MODEL, HopperParams
 
 
 @pytest.fixture(scope="module")
@@ -21,7 +21,7 @@ def trial(load_benchmark):
 
 def _params(offset_m: float = 0.0) -> HopperParams:
     return HopperParams(substrate="poppy", voltage_v=5.5, motor_offset_m=(offset_m, 0.0),
-                        aero_patches=8, winkler_points=8)
+                        **LOCAL_LAW_MODEL, winkler_points=8)
 
 
 def test_a_rigid_wing_on_its_hinge_spring_has_the_cantilevers_first_frequency(trial):

@@ -10,7 +10,7 @@ import pytest
 import hopper_mj
 from hopper_core.suction import suction_cutoff
 from hopper_mj.physics import aero
-from hopper_mj.physics.params import HopperParams
+from hopper_mj.physics.params import LOCAL_LAW_MODEL, HopperParams
 
 
 @pytest.fixture(scope="module")
@@ -20,7 +20,8 @@ def trial(load_benchmark):
 
 @pytest.fixture(scope="module")
 def law():
-    out = aero.law_of(hopper_mj.Hopper(HopperParams(substrate="poppy", voltage_v=5.5)).model)
+    out = aero.law_of(hopper_mj.Hopper(HopperParams(substrate="poppy", voltage_v=5.5,
+                                                    **LOCAL_LAW_MODEL)).model)
     assert out is not None
     return out
 
@@ -39,8 +40,10 @@ def test_local_paths_are_the_law(trial, law):
                                v * suction_cutoff(gap, law="cubic", h=law.h), rtol=1e-12)
 
 
-def test_the_local_field_adds_nothing_to_the_model(trial, static):
-    hop = hopper_mj.Hopper(HopperParams(substrate="poppy", voltage_v=5.5), seed=0)
+def test_the_local_field_adds_nothing_to_the_model(trial,
+                                                   static):
+    hop = hopper_mj.Hopper(HopperParams(substrate="poppy", voltage_v=5.5, **LOCAL_LAW_MODEL),
+                           seed=0)
     m, d = hop.model, hop.data
     d.qpos[3:7] = [np.cos(0.01), 0.0, np.sin(0.01), 0.0]
     d.qvel[:6] = [0.1, 0.0, -0.05, 0.2, -3.0, 0.1]

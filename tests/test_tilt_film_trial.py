@@ -7,7 +7,7 @@ import pytest
 
 import hopper_mj
 from hopper_mj.physics import aero
-from hopper_mj.physics.params import HopperParams
+from hopper_mj.physics.params import LOCAL_LAW_MODEL, HopperParams
 
 
 def test_path_factor_runs_from_the_beds_share_at_contact_to_the_films_far_above(
@@ -35,7 +35,8 @@ def test_film_share_is_the_reynolds_tilt_mode_over_the_local_laws(load_benchmark
 def test_the_laws_patch_forces_split_into_translations_and_rotations_part():
     """The trial scales the rotation's part alone: the law is linear in the velocity, so the
     forces at (v, w) are those at (v, 0) plus those at (0, w), on a tilted base near the bed."""
-    hop = hopper_mj.Hopper(HopperParams(substrate="poppy", voltage_v=5.5), seed=0)
+    hop = hopper_mj.Hopper(HopperParams(substrate="poppy", voltage_v=5.5, **LOCAL_LAW_MODEL),
+                           seed=0)
     law = aero.law_of(hop.model)
     assert law is not None
     ang = np.radians(1.5)
@@ -58,8 +59,10 @@ def test_a_share_by_gap_is_each_sides_uniform_share_where_it_holds(load_benchmar
     t = load_benchmark("tilt_film_trial")
     split = t.ShareByGap(1.0, 0.5, 0.2)
     np.testing.assert_array_equal(split.factor(np.array([-0.1, 0.0, 0.2, 0.21, 3.0])),
-                                  [1.0, 1.0, 1.0, 0.5, 0.5])
-    hop = hopper_mj.Hopper(HopperParams(substrate="poppy", voltage_v=5.5), seed=0)
+                                  [1.0, 1.0, 1.0, 0.5,
+                                   0.5])
+    hop = hopper_mj.Hopper(HopperParams(substrate="poppy", voltage_v=5.5, **LOCAL_LAW_MODEL),
+                           seed=0)
     m, d = hop.model, hop.data
     law = aero.law_of(m)
     assert law is not None
@@ -123,7 +126,8 @@ def test_pitch_dashpots_are_the_laws_and_the_beds_torques_per_pitch_rate(load_be
     bed's horizontal dashpot c_t on the underside's swing, -c_t sum w_j z_j^2."""
     t = load_benchmark("tilt_film_trial")
     d_law, d_bed = t.pitch_dashpots("poppy", 5.5)
-    law = aero.law_of(hopper_mj.Hopper(HopperParams(substrate="poppy", voltage_v=5.5)).model)
+    law = aero.law_of(hopper_mj.Hopper(HopperParams(substrate="poppy", voltage_v=5.5,
+                                                    **LOCAL_LAW_MODEL)).model)
     assert law is not None and law.winkler is not None and law.alpha_x == 0.0
     eye, w = np.eye(3), np.array([0.0, 1.0, 0.0])
     base = np.array([0.0, 0.0, law.bed.height_m - law.patch_pos_m[0, 2]])

@@ -238,7 +238,7 @@ def test_the_bed_rate_counts_halls_dashpot_and_the_suction():
     bed's separate rates (they share modes)."""
     p = HopperParams()
     with_suction = hm.decay_rates_1_s(hm.build_model(p))
-    no_suction = hm.decay_rates_1_s(hm.build_model(HopperParams(alpha_z=0.0)))
+    no_suction = hm.decay_rates_1_s(hm.build_model(HopperParams(alpha_z=0.0, alpha_x=0.0)))
     assert no_suction[0] == 0.0 and with_suction[0] > 0
     assert no_suction[1] < with_suction[1] < no_suction[1] + with_suction[0]
     m = hm.build_model(p)
@@ -248,7 +248,7 @@ def test_the_bed_rate_counts_halls_dashpot_and_the_suction():
 
 
 @pytest.mark.parametrize("kw", [{}, pytest.param({"substrate": "cornmeal", "voltage_v": 3.0},
-                                                marks=pytest.mark.slow)])  # 23 s: Python law
+                                                marks=pytest.mark.slow)])
 def test_at_rest_the_default_timestep_stays_at_rest_and_past_rk4s_limit_it_rocks(
         load_benchmark, kw):
     """benchmarks/rest_rocking.py: at the default timestep the platform resting on the bed

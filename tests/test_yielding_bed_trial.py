@@ -9,7 +9,7 @@ import pytest
 
 import hopper_mj
 from hopper_mj.physics import aero, compliance
-from hopper_mj.physics.params import HopperParams
+from hopper_mj.physics.params import LOCAL_LAW_MODEL, HopperParams
 
 
 @pytest.fixture(scope="module")
@@ -200,7 +200,7 @@ def test_hall_dashpot_law_is_the_models_winkler_bed(trial):
     d.qvel[:6] = [0.3, 0.02, -0.05, 1.0, -2.0, 0.5]  # sliding, sinking, turning
     forward_with(bed, hop)
     assert 0 < (bed.last.normal_n > 0).sum() < 64
-    model_hop = hopper_mj.Hopper(HopperParams(substrate="poppy", voltage_v=5.5))
+    model_hop = hopper_mj.Hopper(HopperParams(substrate="poppy", voltage_v=5.5, **LOCAL_LAW_MODEL))
     mm, md = model_hop.model, model_hop.data
     law = aero.law_of(mm)
     md.qpos[:], md.qvel[:] = d.qpos, d.qvel

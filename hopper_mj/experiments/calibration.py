@@ -15,8 +15,8 @@ MEASURED_SPEED_A_OMEGA = paper.MEASURED_SPEED_POPPY_5V5_M_S / (
 
 
 def tune_alpha_x(target_speed_a_omega: float = MEASURED_SPEED_A_OMEGA, *, lo: float = 0.0,
-                 hi: float = 0.1,
-                 iterations: int = 8, duration_s: float = 2.0, seed: int = 0,
+                 hi: float = 0.4,
+                 iterations: int = 7, duration_s: float = 2.0, seed: int = 0,
                  **params: Any) -> tuple[float, list[tuple[float, float]]]:
     """Bisect alpha_x so the speed (A omega) meets the target (default poppy, 5.5 V).
 

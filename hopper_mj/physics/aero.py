@@ -26,7 +26,7 @@ Winkler bed whose whole-base heave is Lysmer's spring k and dashpot c,
 
 Parameters live in the model itself, in the custom numeric field ``hopper_aero`` written
 by the builder, so any number of models in one process each get their own law, and a
-native (C) implementation can read the same numbers. Layout (version 4), a flat array:
+native (C) implementation can read the same numbers. Layout (version 5), a flat array:
 
     [0]  version (= 4)
     [1]  body id of the platform (the body the forces act on)
@@ -49,8 +49,17 @@ native (C) implementation can read the same numbers. Layout (version 4), a flat 
     [18] [19] the points' largest |x| and |y|, [20] [21] their lowest and highest z (m,
          platform frame; 0 without points): the bound by which the C law skips the
          points when none can reach the bed (:func:`point_extent`)
-    [22 + 4k .. 25 + 4k] patch k: x, y, z in the platform body frame (m), weight w_k
-    then [22 + 4 n_patch + 4j ..] point j: x, y, z in the platform body frame (m), weight w_j
+    [22] the suction's normal part: 0 = the local law (Eq. z3 patch by patch), 1 = the
+         pressure field (:mod:`hopper_mj.physics.pressure_field`; the cubic law only)
+    [23] the field's patch grid side n (n x n = n_patch patches, in patch_grid's order; 0
+         for the local law), [24] its film scale r_1 (0 for the local law)
+    [25 + 4k .. 28 + 4k] patch k: x, y, z in the platform body frame (m), weight w_k
+    then [25 + 4 n_patch + 4j ..] point j: x, y, z in the platform body frame (m), weight w_j
+    then, for the field, C_bed (n_patch x n_patch, row by row)
+
+With the field, the patches' pressures along the bed's normal solve (C_bed + r_1 L(s)) p =
+v_n (v_n their speeds into the bed along n, s_k = (gap_k / (h A))^3, L the film operator)
+and patch k takes -alpha_z M omega w_k p_k n; the drag along the bed stays local.
 
 :mod:`hopper_mj.physics.callback` installs this law (or its C twin) as ``mjcb_passive``.
 """
@@ -65,13 +74,15 @@ import mujoco
 import numpy as np
 
 from hopper_core.suction import suction_cutoff
+from hopper_mj.physics import pressure_field
 from hopper_mj.physics.surface import BedSurface, bed_normal, height_above_bed_m
 
 NUMERIC_NAME = "hopper_aero"
-LAYOUT_VERSION = 4
-HEADER_SIZE = 22
+LAYOUT_VERSION = 5
+HEADER_SIZE = 25
 PATCH_STRIDE = 4
 CUTOFF_CODES = {"exp": 0, "cubic": 1}
+SUCTION_MODEL_CODES = {"local": 0, "field": 1}
 BED_LAW_CODES = {"none": 0, "winkler": 1}
 
 
@@ -108,9 +119,20 @@ class WinklerBed:
 def pack(*, body_id: int, bed_geom_id: int, mass_kg: float, omega_rad_s: float, alpha_z: float,
          alpha_x: float, amplitude_m: float, cutoff: str, h: float,
          patches: np.ndarray, shape_geom_id: int = -1,
-         winkler: WinklerBed | None = None) -> np.ndarray:
-    """The ``hopper_aero`` numeric array (the layout of the module docstring)."""
+         winkler: WinklerBed | None = None, suction_model: str = "local") -> np.ndarray:
+    """The ``hopper_aero`` numeric array (the layout of the module docstring); the field
+    needs the cubic cutoff and patches on a square grid (patch_grid's)."""
     patches = np.asarray(patches, dtype=float).reshape(-1, PATCH_STRIDE)
+    side = int(round(np.sqrt(len(patches))))
+    field_rows = np.zeros(0)
+    if suction_model == "field":
+        if cutoff != "cubic" or side * side != len(patches):
+            raise ValueError(f"suction_model='field' needs cutoff='cubic' and n x n patches "
+                             f"(got cutoff={cutoff!r}, {len(patches)} patches)")
+        field_rows = pressure_field.bed_conductance(side).ravel()
+        field_head = [SUCTION_MODEL_CODES["field"], side, pressure_field.film_scale(side)]
+    else:
+        field_head = [SUCTION_MODEL_CODES[suction_model], 0, 0.0]
     points = (np.zeros((0, PATCH_STRIDE)) if winkler is None
               else np.asarray(winkler.points, dtype=float).reshape(-1, PATCH_STRIDE))
     bed = ([0, 0, 0.0, 0.0, 0.0, 0.0] if winkler is None else
@@ -118,8 +140,9 @@ def pack(*, body_id: int, bed_geom_id: int, mass_kg: float, omega_rad_s: float, 
             winkler.damping_n_s_m, winkler.mu, winkler.shear_damping_n_s_m])
     header = [LAYOUT_VERSION, body_id, bed_geom_id, len(patches), mass_kg, omega_rad_s,
               alpha_z, alpha_x, amplitude_m, CUTOFF_CODES[cutoff], h, shape_geom_id, *bed,
-              *point_extent(points)]
-    return np.concatenate([np.asarray(header, dtype=float), patches.ravel(), points.ravel()])
+              *point_extent(points), *field_head]
+    return np.concatenate([np.asarray(header, dtype=float), patches.ravel(), points.ravel(),
+                           field_rows])
 
 
 def point_extent(points: np.ndarray) -> np.ndarray:
@@ -133,9 +156,9 @@ def point_extent(points: np.ndarray) -> np.ndarray:
                      pts[:, 2].max()])
 
 
-def numeric_size(n_patch: int, n_point: int) -> int:
-    """The ``hopper_aero`` numeric's length for these counts."""
-    return HEADER_SIZE + PATCH_STRIDE * (n_patch + n_point)
+def numeric_size(n_patch: int, n_point: int, field: bool = False) -> int:
+    """The ``hopper_aero`` numeric's length for these counts (``field``: with C_bed)."""
+    return HEADER_SIZE + PATCH_STRIDE * (n_patch + n_point) + (n_patch**2 if field else 0)
 
 
 @dataclass(frozen=True)
@@ -154,6 +177,8 @@ class AeroLaw:
     patch_pos_m: np.ndarray  # (n, 3), platform frame
     patch_weight: np.ndarray  # (n,)
     winkler: WinklerBed | None = None  # the bed's contact, if the law carries it
+    field_conductance: np.ndarray | None = None  # C_bed of the pressure field (None: local)
+    film_scale: float = 0.0  # the field's r_1
     # Derived in __post_init__; not constructor arguments, not part of repr, ==, hash.
     _k: np.ndarray = field(init=False, repr=False, compare=False)
     _pt: np.ndarray = field(init=False, repr=False, compare=False)
@@ -172,12 +197,16 @@ class AeroLaw:
                 f"numeric {NUMERIC_NAME!r} has layout version {data[0] if size else None}; "
                 f"this code reads version {LAYOUT_VERSION} (rebuild the model)"
             )
-        n, n_point = int(data[3]), int(data[13])
-        if size != numeric_size(n, n_point):
+        n, n_point, field = int(data[3]), int(data[13]), int(data[22]) == 1
+        if size != numeric_size(n, n_point, field):
             raise ValueError(f"numeric {NUMERIC_NAME!r} has size {size}, expected "
-                             f"{numeric_size(n, n_point)} for {n} patches and {n_point} "
-                             "bed points")
-        rows = data[HEADER_SIZE:].reshape(n + n_point, PATCH_STRIDE)
+                             f"{numeric_size(n, n_point, field)} for {n} patches and {n_point} "
+                             f"bed points{' and the field' if field else ''}")
+        end = HEADER_SIZE + PATCH_STRIDE * (n + n_point)
+        rows = data[HEADER_SIZE:end].reshape(n + n_point, PATCH_STRIDE)
+        if field and (int(data[23]) ** 2 != n or int(data[9]) != CUTOFF_CODES["cubic"]):
+            raise ValueError(f"numeric {NUMERIC_NAME!r}: the field needs {int(data[23])}^2 = "
+                             f"{n} patches and the cubic cutoff (rebuild the model)")
         patches = rows[:n]
         extent = point_extent(rows[n:])
         if not np.array_equal(data[18:22], extent):  # the C law skips points by these
@@ -199,6 +228,8 @@ class AeroLaw:
             alpha_z=data[6], alpha_x=data[7], amplitude_m=data[8], cutoff=codes[int(data[9])],
             h=data[10], patch_pos_m=patches[:, :3].copy(), patch_weight=patches[:, 3].copy(),
             winkler=winkler,
+            field_conductance=data[end:].reshape(n, n).copy() if field else None,
+            film_scale=float(data[24]),
         )
 
     @property
@@ -224,7 +255,8 @@ class AeroLaw:
         feels F_k = -w_k M omega c(gap_k / A) (alpha_z v_n n + alpha_x v_t) with the bed's
         normal n there, v_n = v_k . n and v_t = v_k - v_n n: Eqs. (az), (ax) with the
         cutoff of :func:`hopper_core.suction.suction_cutoff`, normal and tangential to the
-        bed.
+        bed. With the pressure field the normal part is -w_k M omega alpha_z p_k n, p the
+        field's pressures for the patches' v_n (module docstring).
         """
         r = xmat @ self._pt  # (3, n) lever arms
         wx, wy, wz = ang_vel
@@ -237,7 +269,12 @@ class AeroLaw:
         n = bed_normal(self.bed, points[:, :2]).T  # (3, n); (-0, -0, 1) on a level bed
         vn = vel[0] * n[0] + vel[1] * n[1] + vel[2] * n[2]
         tangential = -self.alpha_x * (kc * (vel - vn * n))
-        return r, tangential + (-self.alpha_z * (kc * vn)) * n
+        if self.field_conductance is None:
+            return r, tangential + (-self.alpha_z * (kc * vn)) * n
+        side = int(round(np.sqrt(vn.size)))
+        p = pressure_field.field_pressures(self.field_conductance, self.film_scale, side,
+                                           np.maximum(gap_a, 0.0) / self.h, vn)
+        return r, tangential + (-self.alpha_z * (self._k * p)) * n
 
     def bed_forces(self, xpos: np.ndarray, xmat: np.ndarray, lin_vel: np.ndarray,
                    ang_vel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -129,9 +129,11 @@ static const mjtNum* law_params(const mjModel* m, int* n_patch) {
     mju_warning("hopper_aero: numeric field has an unknown layout; no suction applied");
     return NULL;
   }
-  int n = (int)p[3], n_point = (int)p[13];
-  if (size != HOPPER_HEADER_SIZE + HOPPER_PATCH_STRIDE * (n + n_point)) {
-    mju_warning("hopper_aero: numeric field size does not match its patch and point counts");
+  int n = (int)p[3], n_point = (int)p[13], field = (int)p[22] == 1;
+  if (size != HOPPER_HEADER_SIZE + HOPPER_PATCH_STRIDE * (n + n_point) + (field ? n * n : 0) ||
+      (field && ((int)p[23] * (int)p[23] != n || (int)p[9] != 1))) {
+    mju_warning("hopper_aero: numeric field size does not match its patch and point counts "
+                "(or its pressure field its patch grid)");
     return NULL;
   }
   *n_patch = n;
@@ -501,6 +503,349 @@ static void add_bed_forces(const mjtNum* p, int n_patch, const mjtNum xpos[3],
   torque[0] = sum[3], torque[1] = sum[4], torque[2] = sum[5];
 }
 
+// ---- The pressure field (p[22] = 1; hopper_mj/physics/pressure_field.py) ----
+//
+// The patches' pressures along the bed's normal solve (C_bed + r_1 L(s)) p = v_n: C_bed the
+// numeric's matrix (after the points), L the film operator of the patches' gaps u = gap / (h A)
+// on the side x side grid (patch k = i side + j): a face between neighbours a, b conducts
+// 2 u_a^2 u_b^2 / (u_a + u_b) (the linear channel's), an edge face 2 u_a^3 to p = 0. Both are
+// symmetric positive definite, so a Cholesky factorisation solves it. L is assembled in
+// film_operator's order of additions.
+
+// Solve A x = b in place (x into b) for A (n x n, row stride ld >= n + 3, symmetric positive
+// definite), by Cholesky in panels of PANEL columns: column j of the factor L goes below the
+// diagonal and, as row j of L^T, right of it (the trailing update's contiguous operand); the
+// diagonal keeps 1 / L_jj. Every element takes its updates column by column, as the
+// unblocked right-looking factorisation does, so the AVX2 path (four columns a lane group,
+// its last group running into the rows' padding, whose values are never read) and the plain
+// C path give the same bits. Returns 0 if A is not positive definite (a NaN in the state).
+#define PANEL 4
+
+// Factor columns j0 .. j0 + jb - 1 (their rows j0 .. n - 1 have all earlier updates): first
+// the diagonal block column by column (0 if A is not positive definite), then each row below
+// it as a triangular solve against the block (the same operations per element, in the
+// same order).
+static inline int cholesky_block(mjtNum* A, int ld, int j0, int jb) {
+  int end = j0 + jb;
+  for (int j = j0; j < end; j++) {
+    mjtNum djj = A[j * ld + j];
+    if (!(djj > 0)) return 0;
+    mjtNum inv = 1.0 / sqrt(djj);
+    A[j * ld + j] = inv;
+    for (int i = j + 1; i < end; i++) {
+      mjtNum lij = A[i * ld + j] * inv;
+      A[i * ld + j] = A[j * ld + i] = lij;
+      for (int c = j + 1; c <= i; c++) A[i * ld + c] = A[i * ld + c] - lij * A[j * ld + c];
+    }
+  }
+  return 1;
+}
+
+// Rows i_from .. n - 1 of the panel's columns: each a triangular solve against the block.
+static inline void cholesky_rows(mjtNum* A, int n, int ld, int j0, int jb, int i_from) {
+  int end = j0 + jb;
+  if (jb == 4) {  // the same operations, the block's numbers held in registers
+    const mjtNum *d0 = A + j0 * ld, *d1 = d0 + ld, *d2 = d1 + ld, *d3 = d2 + ld;
+    mjtNum i0 = d0[j0], i1 = d1[j0 + 1], i2 = d2[j0 + 2], i3 = d3[j0 + 3];
+    mjtNum l10 = d0[j0 + 1], l20 = d0[j0 + 2], l30 = d0[j0 + 3];
+    mjtNum l21 = d1[j0 + 2], l31 = d1[j0 + 3], l32 = d2[j0 + 3];
+    mjtNum *u0 = A + j0 * ld, *u1 = u0 + ld, *u2 = u1 + ld, *u3 = u2 + ld;
+    for (int i = i_from; i < n; i++) {
+      mjtNum* out = A + i * ld + j0;
+      mjtNum a0 = out[0], a1 = out[1], a2 = out[2], a3 = out[3];
+      mjtNum x0 = a0 * i0;
+      a1 = a1 - x0 * l10;
+      mjtNum x1 = a1 * i1;
+      a2 = a2 - x0 * l20;
+      a2 = a2 - x1 * l21;
+      mjtNum x2 = a2 * i2;
+      a3 = a3 - x0 * l30;
+      a3 = a3 - x1 * l31;
+      a3 = a3 - x2 * l32;
+      mjtNum x3 = a3 * i3;
+      out[0] = x0, out[1] = x1, out[2] = x2, out[3] = x3;
+      u0[i] = x0, u1[i] = x1, u2[i] = x2, u3[i] = x3;
+    }
+    return;
+  }
+  for (int i = i_from; i < n; i++) {
+    mjtNum* out = A + i * ld;
+    for (int j = j0; j < end; j++) {
+      mjtNum a = out[j];
+      for (int t = j0; t < j; t++) a = a - out[t] * A[t * ld + j];
+      mjtNum lij = a * A[j * ld + j];
+      out[j] = A[j * ld + i] = lij;
+    }
+  }
+}
+
+// The solves with the factor: L y = b by rows of L^T, then L^T x = y by rows of L. b has ld
+// entries: the forward sweep's last lane group may run into its padding (never read).
+#define DEFINE_SUBSTITUTE(NAME, ATTR, AXPY_PADDED, AXPY)                            \
+  ATTR static inline void NAME(const mjtNum* A, int n, int ld, mjtNum* b) {         \
+    for (int j = 0; j < n; j++) {                                                   \
+      mjtNum y = b[j] * A[j * ld + j];                                              \
+      b[j] = y;                                                                     \
+      AXPY_PADDED(b + j + 1, y, A + j * ld + j + 1, n - j - 1);                     \
+    }                                                                               \
+    for (int i = n - 1; i >= 0; i--) {                                              \
+      mjtNum x = b[i] * A[i * ld + i];                                              \
+      b[i] = x;                                                                     \
+      AXPY(b, x, A + i * ld, i);                                                    \
+    }                                                                               \
+  }
+
+// y[k] -= a x[k], k < len, element by element (the lanes below give the same bits).
+static inline void axpy_scalar(mjtNum* y, mjtNum a, const mjtNum* x, int len) {
+  for (int k = 0; k < len; k++) y[k] = y[k] - a * x[k];
+}
+
+DEFINE_SUBSTITUTE(cholesky_substitute_scalar, , axpy_scalar, axpy_scalar)
+
+static int cholesky_solve_scalar(mjtNum* A, int n, int ld, mjtNum* b) {
+  for (int j0 = 0; j0 < n; j0 += PANEL) {
+    int jb = n - j0 < PANEL ? n - j0 : PANEL;
+    if (!cholesky_block(A, ld, j0, jb)) return 0;
+    cholesky_rows(A, n, ld, j0, jb, j0 + jb);
+    for (int i = j0 + jb; i < n; i++) {
+      for (int k = j0 + jb; k <= i; k++) {
+        mjtNum a = A[i * ld + k];
+        for (int t = 0; t < jb; t++) a = a - A[i * ld + j0 + t] * A[(j0 + t) * ld + k];
+        A[i * ld + k] = a;
+      }
+    }
+  }
+  cholesky_substitute_scalar(A, n, ld, b);
+  return 1;
+}
+
+#ifdef HOPPER_HAVE_AVX2_PATH
+// axpy_scalar in lane groups of four: padded, the last group may pass len (into padding);
+// else the rest goes element by element.
+__attribute__((target("avx2"))) static inline void axpy_avx2(mjtNum* y, mjtNum a,
+                                                             const mjtNum* x, int len) {
+  const v4d va = {a, a, a, a};
+  int k = 0;
+  for (; k + 4 <= len; k += 4) {
+    v4d xv, yv;
+    memcpy(&xv, x + k, sizeof xv);
+    memcpy(&yv, y + k, sizeof yv);
+    yv = yv - va * xv;
+    memcpy(y + k, &yv, sizeof yv);
+  }
+  for (; k < len; k++) y[k] = y[k] - a * x[k];
+}
+
+__attribute__((target("avx2"))) static inline void axpy_avx2_padded(mjtNum* y, mjtNum a,
+                                                                    const mjtNum* x, int len) {
+  const v4d va = {a, a, a, a};
+  for (int k = 0; k < len; k += 4) {
+    v4d xv, yv;
+    memcpy(&xv, x + k, sizeof xv);
+    memcpy(&yv, y + k, sizeof yv);
+    yv = yv - va * xv;
+    memcpy(y + k, &yv, sizeof yv);
+  }
+}
+
+DEFINE_SUBSTITUTE(cholesky_substitute_avx2, __attribute__((target("avx2"))), axpy_avx2_padded,
+                  axpy_avx2)
+
+__attribute__((target("avx2"))) static int cholesky_solve_avx2(mjtNum* A, int n, int ld,
+                                                               mjtNum* b) {
+  const v4d zero = {0, 0, 0, 0};
+  for (int j0 = 0; j0 < n; j0 += PANEL) {
+    int jb = n - j0 < PANEL ? n - j0 : PANEL, end = j0 + jb;
+    if (!cholesky_block(A, ld, j0, jb)) return 0;
+    mjtNum *x0 = A + j0 * ld, *x1 = x0 + ld, *x2 = x1 + ld, *x3 = x2 + ld;  // rows of L^T
+    int i = end;
+    if (jb == PANEL) {  // four rows at a time, a lane a row: cholesky_rows' operations,
+      // then their trailing update, the lane groups running past the rows' diagonals
+      // into parts not yet written (cholesky_solve)
+      v4d i0 = zero + x0[j0], i1 = zero + x1[j0 + 1], i2 = zero + x2[j0 + 2];
+      v4d i3 = zero + x3[j0 + 3], l10 = zero + x0[j0 + 1], l20 = zero + x0[j0 + 2];
+      v4d l30 = zero + x0[j0 + 3], l21 = zero + x1[j0 + 2], l31 = zero + x1[j0 + 3];
+      v4d l32 = zero + x2[j0 + 3];
+      for (; i + 3 < n; i += 4) {
+        mjtNum *r0 = A + i * ld + j0, *r1 = r0 + ld, *r2 = r1 + ld, *r3 = r2 + ld;
+        v4d a0 = {r0[0], r1[0], r2[0], r3[0]}, a1 = {r0[1], r1[1], r2[1], r3[1]};
+        v4d a2 = {r0[2], r1[2], r2[2], r3[2]}, a3 = {r0[3], r1[3], r2[3], r3[3]};
+        v4d y0 = a0 * i0;
+        a1 = a1 - y0 * l10;
+        v4d y1 = a1 * i1;
+        a2 = a2 - y0 * l20;
+        a2 = a2 - y1 * l21;
+        v4d y2 = a2 * i2;
+        a3 = a3 - y0 * l30;
+        a3 = a3 - y1 * l31;
+        a3 = a3 - y2 * l32;
+        v4d y3 = a3 * i3;
+        memcpy(x0 + i, &y0, sizeof y0);
+        memcpy(x1 + i, &y1, sizeof y1);
+        memcpy(x2 + i, &y2, sizeof y2);
+        memcpy(x3 + i, &y3, sizeof y3);
+        for (int r = 0; r < 4; r++) {
+          mjtNum* row = r0 + r * ld;
+          row[0] = y0[r], row[1] = y1[r], row[2] = y2[r], row[3] = y3[r];
+        }
+      }
+    }
+    cholesky_rows(A, n, ld, j0, jb, i);  // the rows left: one at a time, in plain C
+    if (jb == PANEL) {  // the trailing update, two rows a pass (their factors in registers),
+      // the lane groups running past the rows' diagonals into parts not yet written
+      int i2 = end;
+      for (; i2 + 1 < n; i2 += 2) {
+        mjtNum *outp = A + i2 * ld, *outq = outp + ld;
+        v4d p0 = zero + outp[j0], p1 = zero + outp[j0 + 1], p2 = zero + outp[j0 + 2];
+        v4d p3 = zero + outp[j0 + 3], q0 = zero + outq[j0], q1 = zero + outq[j0 + 1];
+        v4d q2 = zero + outq[j0 + 2], q3 = zero + outq[j0 + 3];
+        for (int k = end; k <= i2 + 1; k += 4) {
+          v4d s0, s1, s2, s3, a, c;
+          memcpy(&s0, x0 + k, sizeof s0);
+          memcpy(&s1, x1 + k, sizeof s1);
+          memcpy(&s2, x2 + k, sizeof s2);
+          memcpy(&s3, x3 + k, sizeof s3);
+          memcpy(&a, outp + k, sizeof a);
+          memcpy(&c, outq + k, sizeof c);
+          a = a - p0 * s0;
+          c = c - q0 * s0;
+          a = a - p1 * s1;
+          c = c - q1 * s1;
+          a = a - p2 * s2;
+          c = c - q2 * s2;
+          a = a - p3 * s3;
+          c = c - q3 * s3;
+          memcpy(outp + k, &a, sizeof a);
+          memcpy(outq + k, &c, sizeof c);
+        }
+      }
+      i = i2;
+    }
+    for (; i < n; i++) {
+      mjtNum* out = A + i * ld;
+      for (int k = end; k <= i; k++) {
+        mjtNum a = out[k];
+        for (int t = 0; t < jb; t++) a = a - out[j0 + t] * A[(j0 + t) * ld + k];
+        out[k] = a;
+      }
+    }
+  }
+  cholesky_substitute_avx2(A, n, ld, b);
+  return 1;
+}
+#endif
+
+static int cholesky_solve(mjtNum* A, int n, int ld, mjtNum* b, int simd) {
+#ifdef HOPPER_HAVE_AVX2_PATH
+  if (simd && have_avx2()) return cholesky_solve_avx2(A, n, ld, b);
+#endif
+  (void)simd;
+  return cholesky_solve_scalar(A, n, ld, b);
+}
+
+// The field's wrench (force, torque about the platform origin, world), per patch as the
+// general path's lever arms, gaps and normals; the drag along the bed stays local (Eq. ax
+// with the cutoff). Returns 1 (NaN forces if the factorisation failed: a NaN in the state),
+// -1 for an unsupported bed.
+static int field_wrench(const mjModel* m, const mjtNum* p, int n, const mjtNum xpos[3],
+                        const mjtNum R[9], const mjtNum v[3], const mjtNum w[3],
+                        mjtNum force[3], mjtNum torque[3], int simd) {
+  int bed = (int)p[2], shape = (int)p[11], side = (int)p[23];
+  mjtNum mo = p[4] * p[5], alpha_z = p[6], alpha_x = p[7], amp = p[8], scale = 1.0 / p[10];
+  mjtNum r1 = p[24];
+  const mjtNum* patches = p + HOPPER_HEADER_SIZE;
+  const mjtNum* cbed = patches + HOPPER_PATCH_STRIDE * (n + (int)p[13]);
+  int level = m->geom_type[bed] == mjGEOM_PLANE && shape < 0;
+  mjtNum plane_z = m->geom_pos[3 * bed + 2];
+  int ld = (n + 6) / 4 * 4;  // the matrix's row stride: n + 3 or more (cholesky_solve)
+  mjtNum* A = (mjtNum*)mju_malloc(sizeof(mjtNum) * (size_t)n * (size_t)(ld + 13));
+  mjtNum *lever = A + n * ld, *nrm = lever + 3 * n, *vel = nrm + 3 * n;
+  mjtNum *gh = vel + 3 * n, *cut = gh + n, *pr = cut + n, *diag = pr + n;
+  for (int i = 0; i < n; i++) {  // C_bed's rows, the padding zeroed (cholesky_solve reads it)
+    memcpy(A + i * ld, cbed + i * n, sizeof(mjtNum) * (size_t)n);
+    for (int k = n; k < ld; k++) A[i * ld + k] = 0.0;
+  }
+  int ok = 1;
+  for (int k = 0; k < n; k++) {
+    const mjtNum* pk = patches + HOPPER_PATCH_STRIDE * k;
+    mjtNum rx = R[0] * pk[0] + R[1] * pk[1] + R[2] * pk[2];
+    mjtNum ry = R[3] * pk[0] + R[4] * pk[1] + R[5] * pk[2];
+    mjtNum rz = R[6] * pk[0] + R[7] * pk[1] + R[8] * pk[2];
+    mjtNum nk[3] = {-0.0, -0.0, 1.0}, gap;
+    if (level) {
+      gap = xpos[2] + rz - plane_z;
+    } else {
+      mjtNum px = xpos[0] + rx, py = xpos[1] + ry;
+      gap = xpos[2] + rz - bed_height(m, bed, px, py, &ok);
+      if (shape >= 0) {
+        shape_normal(m, shape, px, py, nk);
+        gap = gap * nk[2];
+      }
+    }
+    if (gap < 0) gap = 0;
+    mjtNum s = (gap / amp) * scale;  // the gap in units of h
+    gh[k] = s;
+    cut[k] = 1.0 / (s * s * s + 1.0);
+    mjtNum vx = v[0] + (w[1] * rz - w[2] * ry);
+    mjtNum vy = v[1] + (w[2] * rx - w[0] * rz);
+    mjtNum vz = v[2] + (w[0] * ry - w[1] * rx);
+    lever[3 * k] = rx, lever[3 * k + 1] = ry, lever[3 * k + 2] = rz;
+    nrm[3 * k] = nk[0], nrm[3 * k + 1] = nk[1], nrm[3 * k + 2] = nk[2];
+    vel[3 * k] = vx, vel[3 * k + 1] = vy, vel[3 * k + 2] = vz;
+    pr[k] = vx * nk[0] + vy * nk[1] + vz * nk[2];  // v_n, then the pressure
+  }
+  // A = C_bed + r_1 L(s), as film_operator assembles L: a face's conductance is its two
+  // off-diagonal entries (-face each); the diagonal sums the faces where the patch is a (the
+  // faces along x, b = a + side, then along y, b = a + 1), then where it is b, then its edges
+  for (int k = 0; k < n; k++) diag[k] = 0.0;
+  for (int pass = 0; pass < 2; pass++) {
+    for (int dir = 0; dir < 2; dir++) {
+      for (int i = 0; i + (dir == 0) < side; i++) {
+        for (int j = 0; j + (dir == 1) < side; j++) {
+          int a = i * side + j, b = dir == 0 ? a + side : a + 1;
+          mjtNum ga = gh[a], gb = gh[b], total = ga + gb;  // the linear channel's conductance
+          mjtNum face = total > 0 ? 2.0 * (ga * ga) * (gb * gb) / total : 0.0;
+          if (pass == 0) {
+            diag[a] += face;
+            A[a * ld + b] = cbed[a * n + b] + r1 * -face;
+            A[b * ld + a] = cbed[b * n + a] + r1 * -face;
+          } else {
+            diag[b] += face;
+          }
+        }
+      }
+    }
+  }
+  for (int i = 0; i < side; i++) {
+    for (int j = 0; j < side; j++) {
+      int a = i * side + j;
+      mjtNum edges = (mjtNum)((i == 0) + (i == side - 1) + (j == 0) + (j == side - 1));
+      diag[a] += (2.0 * edges) * (gh[a] * gh[a] * gh[a]);
+      A[a * ld + a] = cbed[a * n + a] + r1 * diag[a];
+    }
+  }
+  int solved = cholesky_solve(A, n, ld, pr, simd);
+  mjtNum fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0;
+  for (int k = 0; solved && k < n; k++) {
+    const mjtNum *r = lever + 3 * k, *nk = nrm + 3 * k, *vk = vel + 3 * k;
+    mjtNum kw = mo * patches[HOPPER_PATCH_STRIDE * k + 3];
+    mjtNum vn = vk[0] * nk[0] + vk[1] * nk[1] + vk[2] * nk[2];
+    mjtNum kc = kw * cut[k], fn = -alpha_z * (kw * pr[k]);
+    mjtNum f0 = -alpha_x * (kc * (vk[0] - vn * nk[0])) + fn * nk[0];
+    mjtNum f1 = -alpha_x * (kc * (vk[1] - vn * nk[1])) + fn * nk[1];
+    mjtNum f2 = -alpha_x * (kc * (vk[2] - vn * nk[2])) + fn * nk[2];
+    fx += f0, fy += f1, fz += f2;
+    tx += r[1] * f2 - r[2] * f1;
+    ty += r[2] * f0 - r[0] * f2;
+    tz += r[0] * f1 - r[1] * f0;
+  }
+  mju_free(A);
+  if (!solved) fx = fy = fz = tx = ty = tz = NAN;  // a NaN state: MuJoCo's check stops the run
+  force[0] = fx, force[1] = fy, force[2] = fz;
+  torque[0] = tx, torque[1] = ty, torque[2] = tz;
+  return ok ? 1 : -1;
+}
+
 // Total force and torque (about the platform origin, world frame) of the law now, and the
 // body they act on. Returns 0 when the model has no law (or no bed, or zero coefficients),
 // 1 otherwise, -1 for a bed this library cannot evaluate. simd: whether the plane path may
@@ -537,6 +882,11 @@ static int wrench(const mjModel* m, const mjData* d, mjtNum force[3], mjtNum tor
   int plane = m->geom_type[bed] == mjGEOM_PLANE;
   mjtNum plane_z = m->geom_pos[3 * bed + 2];
 
+  if ((int)p[22] == 1) {  // the pressure field
+    int status = field_wrench(m, p, n, xpos, R, v, w, force, torque, simd);
+    if (status == 1 && winkler) add_bed_forces(p, n, xpos, R, v, w, plane_z, force, torque, simd);
+    return status;
+  }
   PlaneIn in;
   if (plane_input(m, d, p, n, vel6, &in)) {
     mjtNum out[6];

@@ -273,7 +273,8 @@ def build_spec(params: HopperParams | None = None, *, scene: bool = True,
 
     if p.resolved_contact in ("rigid", "hard"):
         _rigid_contact(spec, p)
-    size = aero.numeric_size(p.resolved_aero_patches**2, len(winkler_points(p)))
+    size = aero.numeric_size(p.resolved_aero_patches**2, len(winkler_points(p)),
+                             p.resolved_suction_model == "field")
     spec.add_numeric(name=aero.NUMERIC_NAME, size=size, data=[0.0] * size)
     # the trial compiles read ids and settle the start in free space: no bed surface needed
     with hbed.stand_in_hfields(spec):
@@ -418,6 +419,7 @@ def _fill_aero_numeric(spec: mujoco.MjSpec, p: HopperParams, *, scene: bool) -> 
         amplitude_m=p.amplitude_m, cutoff=p.cutoff, h=p.resolved_h_m,
         patches=aero.patch_grid(p.platform_length_m, p.platform_width_m,
                                 p.platform_thickness_m, p.resolved_aero_patches),
+        suction_model=p.resolved_suction_model,
     )
     spec.numeric(aero.NUMERIC_NAME).data = data.tolist()
 
@@ -561,9 +563,7 @@ def decay_rates_1_s(model: mujoco.MjModel) -> tuple[float, float]:
     normal, tangent = np.outer(n, n), np.eye(3) - np.outer(n, n)
     suction, suction_damping = 0.0, np.zeros((model.nv, model.nv))
     if law.alpha_z != 0 or law.alpha_x != 0:
-        patches = np.column_stack([law.patch_pos_m, law.patch_weight])
-        suction_damping = damping(patches, law.mass_kg * law.omega_rad_s
-                                  * (law.alpha_z * normal + law.alpha_x * tangent))
+        suction_damping = _suction_damping(model, d, law)
         suction = rate(suction_damping)
     bed = 0.0
     if law.winkler is not None:  # below Coulomb's limit the friction is Hall's dashpot c_t
@@ -571,6 +571,23 @@ def decay_rates_1_s(model: mujoco.MjModel) -> tuple[float, float]:
         bed = rate(damping(w.points, w.damping_n_s_m * normal + w.shear_damping_n_s_m * tangent)
                    + suction_damping)
     return suction, bed
+
+
+def _suction_damping(model: mujoco.MjModel, d: mujoco.MjData, law: aero.AeroLaw) -> np.ndarray:
+    """The suction's damping matrix (nv, nv) at full strength: -d(generalized force)/d(qvel)
+    of the law itself (local or field) with the base at d's pose and every patch on the bed
+    (gap 0), column by column; the law is linear in the velocity at fixed gaps."""
+    b = law.body_id
+    jacp, jacr = np.zeros((3, model.nv)), np.zeros((3, model.nv))
+    mujoco.mj_jac(model, d, jacp, jacr, d.xpos[b], b)
+    xmat = d.xmat[b].reshape(3, 3)
+    lowest = float((xmat[2] @ law.patch_pos_m.T).min())  # the patches' lowest lever, z
+    at = np.array([d.xpos[b][0], d.xpos[b][1], law.bed.height_m - lowest - 1e-3])
+    out = np.zeros((model.nv, model.nv))
+    for i in range(model.nv):
+        r, f = law.patch_forces(at, xmat, jacp[:, i], jacr[:, i])
+        out[:, i] = -(jacp.T @ f.sum(axis=1) + jacr.T @ np.cross(r.T, f.T).sum(axis=0))
+    return 0.5 * (out + out.T)  # symmetric to rounding (the field's C_bed is)
 
 
 WINKLER_RATE_FRACTION = 0.9

@@ -36,6 +36,8 @@ from hopper_mj.physics import compliance
 JOINTS = ("free", "planar")
 DRIVES = ("constant", "dc")
 CUTOFFS = ("exp", "cubic")
+SUCTION_MODELS = ("field", "local")
+FIELD_MAX_PATCHES = 16  # the field's bed solve holds (16 x 4)^4 doubles: 134 MB
 BEDS = ("plane", "heightfield")
 BED_FEATURES = ("none", "step", "bump", "crater")
 BASE_CONTACTS = ("box", "envelope", "spheres")
@@ -60,10 +62,14 @@ DEFAULT_MAX_TIMESTEP_S = 4.0e-5  # the default timestep's cap (docs/mujoco_model
 # their decay rate in the built model (model.resolved_timestep_s), not a rule here.
 
 # alpha_x (Eq. ax), refitted once for the paper's 30 cm/s on poppy seeds at 5.5 V (Sec. 4.1)
-# on the Winkler bed: hopper_mj.experiments.calibration.tune_alpha_x() (2 s runs) finds even
-# alpha_x = 0 slower (28.7 cm/s, inside O1's 10 %), so the fit is its bound, 0: the 3D model
-# needs no horizontal drag (on MuJoCo's soft contact it was 0.022; docs/validation.md).
-ALPHA_X_TUNED = 0.0
+# on the final model (the Winkler bed, the suction's pressure field):
+# hopper_mj.experiments.calibration.tune_alpha_x(hi=0.4, iterations=7) (2 s runs) gives
+# 0.170 (34.8 cm/s at alpha_x = 0; the 2D fits beside it: docs/validation.md). The local
+# law needed none (28.7 cm/s at 0); on MuJoCo's soft contact it was 0.022.
+ALPHA_X_TUNED = 0.17
+# The model before the pressure field, on which the Winkler-bed trials in benchmarks/ ran: the
+# local suction law on 8 x 8 patches with alpha_x 0 (overrides of HopperParams).
+LOCAL_LAW_MODEL = {"suction_model": "local", "alpha_x": 0.0, "aero_patches": 8}
 
 
 @dataclass(frozen=True)
@@ -98,8 +104,16 @@ class HopperParams:
     of ``base_hole_diameter_m`` through the base), ``base_roughness_m`` (the film's least gap
     on an impermeable plate) and ``ambient_pressure_pa``; ``alpha_x``; ``cutoff`` law
     ("cubic" Eq. z3, default, or the paper's "exp" Eq. az); ``aero_patches`` per side of the
-    base (n x n patches; 8, the Winkler bed's grid: millet's one-period runs settle from 6 up,
-    docs/validation.md "O2 ... patch grid").
+    base (n x n patches; 6: with the pressure field the gait on 6 x 6 patches is that on
+    8 x 8 to 1 % in speed and 0.01 deg in tilt at half the cost, docs/validation.md "O2 ...
+    patch grid"); ``suction_model``: "field" (the air's pressure
+    field under the base, :mod:`hopper_mj.physics.pressure_field`: the bed's Darcy path and
+    the squeeze film as fields over the patches, the air flowing from patch to patch) or
+    "local" (Eq. z3 patch by patch); None: "field" with the cubic cutoff on a granular plane
+    bed, else "local" (the exp cutoff has no film to make a field of; a solid plate's suction
+    is the film at its roughness, kept local; on a grain-resolved heightfield the base rocks
+    on single grains in MuJoCo's soft contact, and with the field's weaker hold on a tilted
+    base it escapes to hops of ~A Gamma / 2: docs/heightfield_field.md).
 
     Drive: ``drive="constant"`` holds the rotor at omega = 2 pi f (the paper's assumption);
     ``"dc"`` is a DC motor with torque stall_torque_n_m (1 - rate / omega).
@@ -158,7 +172,8 @@ class HopperParams:
     base_roughness_m: float = 100e-6
     ambient_pressure_pa: float = airflow.AMBIENT_PRESSURE_PA
     aero: bool = True
-    aero_patches: int = 8
+    aero_patches: int = 6
+    suction_model: str | None = None
     joint: str = "free"
     contact: str | None = None
     winkler_points: int = 8
@@ -242,6 +257,13 @@ class HopperParams:
         check_real("base_roughness_m", self.base_roughness_m, lo=1e-7, hi=1e-3)
         check_real("ambient_pressure_pa", self.ambient_pressure_pa, lo=1.0, hi=1e6)
         check_int("aero_patches", self.aero_patches, lo=1, hi=32)
+        if self.suction_model is not None:
+            check_choice("suction_model", self.suction_model, SUCTION_MODELS)
+            if self.suction_model == "field" and (
+                    self.cutoff != "cubic" or paper.substrate(self.substrate).solid_base):
+                raise ValueError(f"suction_model='field' needs cutoff='cubic' and a granular "
+                                 f"bed (got cutoff={self.cutoff!r}, substrate="
+                                 f"{self.substrate!r}); use suction_model='local'")
         check_choice("joint", self.joint, JOINTS)
         if self.contact is not None:
             check_choice("contact", self.contact, CONTACTS)
@@ -271,6 +293,12 @@ class HopperParams:
         check_real("gravity_m_s2", self.gravity_m_s2, lo=0, hi=1e3)
         check_choice("bed", self.bed, BEDS)
         self._check_bed()
+        if self.resolved_suction_model == "field" and not (
+                self.resolved_aero_patches <= FIELD_MAX_PATCHES):
+            name = "aero_patches" if self.bed == "plane" else "aero_patches_heightfield"
+            raise ValueError(f"{name}={self.resolved_aero_patches} is more than the pressure "
+                             f"field's {FIELD_MAX_PATCHES} (its bed solve's memory); use at "
+                             f"most {FIELD_MAX_PATCHES} or suction_model='local'")
         if self.frequency_hz is not None:
             check_real("frequency_hz", self.frequency_hz, lo=1, hi=1e4)
         if self.voltage_v is not None:
@@ -405,6 +433,17 @@ class HopperParams:
         """Suction patches per side: ``aero_patches`` (plane) or
         ``aero_patches_heightfield`` (heightfield)."""
         return self.aero_patches if self.bed == "plane" else self.aero_patches_heightfield
+
+    @property
+    def resolved_suction_model(self) -> str:
+        """``suction_model``, else "field" with the cubic cutoff on a granular plane bed and
+        "local" otherwise (the class docstring)."""
+        if self.suction_model is not None:
+            return self.suction_model
+        if (self.cutoff == "cubic" and self.bed == "plane"
+                and not paper.substrate(self.substrate).solid_base):
+            return "field"
+        return "local"
 
     @property
     def resolved_contact(self) -> str:
