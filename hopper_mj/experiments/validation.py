@@ -55,9 +55,9 @@ HEIGHTFIELD_LENGTH_M = 0.5  # that holds 1 s at up to 40 cm/s along
 HEIGHTFIELD_WIDTH_M = 0.6  # and the sideways drift on the roughest grains (at seeds 0-2)
 VACUUM_PA = 0.01 * 101325.0  # "1/100-th of an atmosphere" (Sec. 2.1)
 COMMAND = "hopper-mj validate"
-# alpha_x is fitted (the only fitted number): the scorecard is also run across the fit's
-# range, from the Winkler bed's bound 0 (the default) to the fit on MuJoCo's soft contact.
-ALPHA_X_SENSITIVITY = (0.011, 0.022)
+# alpha_x is fitted (the only fitted number): the scorecard is also run across the fits'
+# range, from no drag (the air's shear alone gives ~4e-5) to the paper's own 2D fit.
+ALPHA_X_SENSITIVITY = (0.0, 0.313)
 # The start's seeded jitter (1e-3 rad of rotor phase, 1 um of height) is far below what the
 # paper controls, so a verdict that changes with the seed is chance: the scorecard is also
 # run at the stability table's other seeds, and a row is robust only if it passes at each.
@@ -475,8 +475,8 @@ def markdown(rows: Sequence[Row], *, quick: bool, command: str,
     if alpha_x_sensitivity:
         lines += ["", "## Across alpha_x", "",
                   f"The same scorecard at the default alpha_x = {p.alpha_x:g} and at the "
-                  "values of validation.ALPHA_X_SENSITIVITY (up to the fit on MuJoCo's soft "
-                  "contact), everything else the default; O1's speed beside:", ""]
+                  "values of validation.ALPHA_X_SENSITIVITY (from no drag to the paper's own "
+                  "2D fit), everything else the default; O1's speed beside:", ""]
         lines += _verdict_table(rows, alpha_x_sensitivity, ("alpha_x", "O1 speed"),
                                 lambda a: next(r.result_3d for r in alpha_x_sensitivity[a]
                                                if r.key == "O1"))

@@ -62,11 +62,11 @@ DEFAULT_MAX_TIMESTEP_S = 4.0e-5  # the default timestep's cap (docs/mujoco_model
 # their decay rate in the built model (model.resolved_timestep_s), not a rule here.
 
 # alpha_x (Eq. ax), refitted once for the paper's 30 cm/s on poppy seeds at 5.5 V (Sec. 4.1)
-# on the final model (the Winkler bed, the suction's pressure field):
-# hopper_mj.experiments.calibration.tune_alpha_x(hi=0.4, iterations=7) (2 s runs) gives
-# 0.170 (34.8 cm/s at alpha_x = 0; the 2D fits beside it: docs/validation.md). The local
-# law needed none (28.7 cm/s at 0); on MuJoCo's soft contact it was 0.022.
-ALPHA_X_TUNED = 0.17
+# on the final model (the Winkler bed, the suction's pressure field on 6 x 6 patches):
+# hopper_mj.experiments.calibration.tune_alpha_x() (2 s runs) gives 0.2203 (34.8 cm/s at
+# alpha_x = 0; the 2D fits beside it: docs/validation.md). The local law needed none (28.7
+# cm/s at 0); on MuJoCo's soft contact it was 0.022.
+ALPHA_X_TUNED = 0.22
 # The model before the pressure field, on which the Winkler-bed trials in benchmarks/ ran: the
 # local suction law on 8 x 8 patches with alpha_x 0 (overrides of HopperParams).
 LOCAL_LAW_MODEL = {"suction_model": "local", "alpha_x": 0.0, "aero_patches": 8}
