@@ -593,9 +593,9 @@ def _suction_damping(model: mujoco.MjModel, d: mujoco.MjData, law: aero.AeroLaw)
 WINKLER_RATE_FRACTION = 0.9
 """The default timestep puts the Winkler bed's decay rate (its dashpots and the suction's
 together: :func:`decay_rates_1_s`) times dt at this fraction of :data:`RK4_STABILITY_LIMIT`.
-Past the limit RK4 rocks a resting platform (benchmarks/rest_rocking.py: 2.84 and 3.13
-rock, 2.67 does not); the rest is a margin for the rate's change with the pose, which the
-start keyframe does not see."""
+Past the limit RK4 rocks a resting platform (benchmarks/rest_rocking.py on poppy seeds at
+5.5 V: 2.99 and 3.52 rock, 2.55 does not); the rest is a margin for the rate's change with
+the pose, which the start keyframe does not see (up to 2.9 %)."""
 
 
 def resolved_timestep_s(p: HopperParams) -> float:

@@ -112,8 +112,9 @@ class HopperParams:
     "local" (Eq. z3 patch by patch); None: "field" with the cubic cutoff on a granular plane
     bed, else "local" (the exp cutoff has no film to make a field of; a solid plate's suction
     is the film at its roughness, kept local; on a grain-resolved heightfield the base rocks
-    on single grains in MuJoCo's soft contact, and with the field's weaker hold on a tilted
-    base it escapes to hops of ~A Gamma / 2: docs/heightfield_field.md).
+    on single grains in MuJoCo's soft contact, and on millet's 2 mm grains the field's
+    weaker hold on a tilted base lets it escape to hops of 58-91 A and tumble:
+    docs/heightfield_field.md).
 
     Drive: ``drive="constant"`` holds the rotor at omega = 2 pi f (the paper's assumption);
     ``"dc"`` is a DC motor with torque stall_torque_n_m (1 - rate / omega).

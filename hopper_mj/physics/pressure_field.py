@@ -109,7 +109,7 @@ def assemble_film(face: np.ndarray, cubes: np.ndarray,
     cells = np.concatenate([a * n + a, b * n + b, a * n + b, b * n + a])  # in this order
     op = np.bincount(cells, weights=np.concatenate([face, face, -face, -face]),
                      minlength=n * n).reshape(n, n)
-    op[np.diag_indices(n)] += 2.0 * edges * cubes
+    op.flat[:: n + 1] += 2.0 * edges * cubes
     return op
 
 

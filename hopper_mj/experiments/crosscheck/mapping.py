@@ -43,7 +43,8 @@ def hopper_params_for(params: ReducedParams, **overrides: Any) -> HopperParams:
     Keeps the mechanism's M, A (``amplitude_m``) and f (:data:`MECHANISM_FREQUENCY_HZ`,
     unless overridden) and sets gravity_m_s2 = A omega^2 / Gamma; alpha_z, alpha_x, h_m,
     cutoff, mu = mu_s and phi0 carry over unchanged (they are already dimensionless or
-    per A); initial_gap_m = z0 A. ``overrides`` are other HopperParams fields (e.g.
+    per A); initial_gap_m = z0 A; the suction is the local law, the 2D model's Eq. (z3).
+    ``overrides`` are other HopperParams fields (e.g.
     ``joint="free"``, ``timestep_s``); the mapped fields (:data:`MAPPED_FIELDS`) cannot be
     overridden. The initial velocities (vx0, vz0) are not HopperParams fields: use
     :func:`planar_model` (or :func:`run_mujoco_point`) to start from them.
@@ -57,7 +58,10 @@ def hopper_params_for(params: ReducedParams, **overrides: Any) -> HopperParams:
     unknown = sorted(set(overrides) - {f.name for f in dataclasses.fields(HopperParams)})
     if unknown:
         raise ValueError(f"unknown HopperParams field(s) {', '.join(unknown)}")
-    base: dict[str, Any] = {"joint": "planar", "drive": "constant", "aero": True}
+    # the 2D model's own law, Eq. (z3) patch by patch (the field's heave at a uniform gap is
+    # up to 4 % below it: hopper_mj.physics.pressure_field); suction_model="field" overrides
+    base: dict[str, Any] = {"joint": "planar", "drive": "constant", "aero": True,
+                            "suction_model": "local"}
     if "voltage_v" not in overrides:
         base["frequency_hz"] = MECHANISM_FREQUENCY_HZ
     base.update(overrides)
