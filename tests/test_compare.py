@@ -131,6 +131,7 @@ def test_planar_vs_reduced_periodic_point_with_stiff_contact(contact):
     assert abs(res["mujoco"]["liftoff_phase_rad"] - PERIODIC.liftoff_phase_rad) < tol
 
 
+@pytest.mark.slow  # the pressure field made it long for the default suite
 def test_default_contact_compliance_is_the_cause():
     """At the default timeconst (1e-4 s, 0.18 rad of motor phase) the platform lifts off
     late and moves ~2x faster; shrinking the time constant moves speed and lift-off phase

@@ -44,6 +44,7 @@ def test_native_trajectory_equals_python_reference(kw):
     assert 0 < _relative_difference(a, b) < 1e-12  # not the same code path, same law
 
 
+@pytest.mark.slow  # the pressure field made it long for the default suite
 def test_free_joint_native_differs_from_python_only_by_rounding_noise():
     """The rocking free platform amplifies rounding ~10x per 700 steps: native and Python
     agree to 1e-12 over the first 1000 steps, and over 3200 steps differ no more than two

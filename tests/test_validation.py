@@ -165,6 +165,7 @@ def test_suction_scan_verdicts_apply_the_scorecards_criteria():
         k: {**r, "params": V.HopperParams()} for k, r in res.items()}})
 
 
+@pytest.mark.slow  # the pressure field made it long for the default suite
 def test_suction_scan_at_scale_one_is_the_scorecards_3_v_runs():
     """alpha_z set to the law's value gives the runs the scorecard makes with it derived."""
     from hopper_mj.experiments import gait_scans as L
@@ -253,6 +254,7 @@ def test_the_patch_grids_pitching_moment_share_is_one_minus_one_over_n_squared()
         assert L.rocking_moment_share(p) == pytest.approx(1.0 - 1.0 / n**2, rel=1e-12)
 
 
+@pytest.mark.slow  # the pressure field made it long for the default suite
 def test_patch_scan_at_the_default_grid_is_the_scorecards_run():
     from hopper_mj.experiments import gait_scans as L
 
