@@ -347,7 +347,7 @@ def _run_row(r: dict[str, Any]) -> str:
     return (f"| {r['substrate']} | {r['v_s']:g} | {r['change']} | {share} | "
             f"{r['speed_cm_s']:.1f} | {r['period1_periods']} | {r['period1_max_apex_a']:.2f} | "
             f"{r['period2_periods']} | {r['hops_per_period']:.2f} | {r['tilt_deg']:.2f} | "
-            f"{'yes' if o2_holds(r) else 'no'} |")
+            f"{'yes' if o2_holds(r) else 'no'} ({r['period1_within_periods']}) |")
 
 
 def markdown(modes: list[dict[str, Any]], checked: list[dict[str, Any]],
@@ -376,7 +376,8 @@ def markdown(modes: list[dict[str, Any]], checked: list[dict[str, Any]],
     out += ["", "## At 5.5 V: how the bed holds the base\n",
             f"{duration_s:g} s, free joint, seed 0, the default model. Share of the recorded "
             "steps after the transient with 0, 1, 2, 3 and 4 corners in contact, then the gait "
-            "and O2's criterion on the run (a one-period run of >= 10 periods within 2 A).\n",
+            "and O2's criterion on the run (a one-period run of >= 10 periods with every hop "
+            "within 2 A; in brackets that run's length).\n",
             head, "|---" * 11 + "|"]
     out += [_run_row(r) for r in census]
     out += ["", "## At 5.5 V and the default bed: the contact changed\n",

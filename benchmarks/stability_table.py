@@ -8,9 +8,9 @@ overrides; ``--set contact=soft`` gives MuJoCo's soft contact with Lysmer's solr
 bed shear-wave speeds of the plausible range (hopper_mj.physics.compliance: its soft end, the
 default, its stiff end) and at the V_s whose Lysmer solref time constant is 2.5e-5 s, issue
 12's stiffest (the model's own timestep rule for each), three seeds each on threads. Prints
-per V_s the pitch and roll RMS and maximum (deg, after the 10-period transient), whether any
-seed tumbled (|pitch| or |roll| > 30 deg), the speed (cm/s) and the median hop (A). The
-target: pitch RMS below 1 deg and no tumbling at every row.
+per V_s the pitch and roll RMS and maximum (deg, after the transient of 10 rad, 1.6 motor
+periods), whether any seed tumbled (|pitch| or |roll| > 30 deg), the speed (cm/s) and the
+median hop (A). The target: pitch RMS below 1 deg and no tumbling at every row.
 """
 
 from __future__ import annotations

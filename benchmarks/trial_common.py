@@ -14,6 +14,7 @@ import numpy as np
 
 from hopper_core.metrics import gait_stretches
 from hopper_mj.engine.trajectory import TRANSIENT_TAU
+from hopper_mj.experiments.observe import BED_HEIGHT_A
 from hopper_mj.io import atomic_write_bytes
 from hopper_mj.physics.params import LOCAL_LAW_MODEL
 
@@ -25,7 +26,7 @@ SOFT_CONTACT = {"contact": "soft", "alpha_x": 0.022, "aero_patches": 4,
 # The model the Winkler-bed trials ran on (the local suction law); the model's own suction is
 # now the pressure field (hopper_mj.physics.pressure_field) with alpha_x refitted on it.
 LOCAL_LAW = LOCAL_LAW_MODEL
-MIN_DURATION_S = 0.1  # a few tens of periods after the 10-period transient
+MIN_DURATION_S = 0.1  # a few tens of periods after the transient (10 rad, 1.6 periods)
 
 
 def parse_args(doc: str, argv: list[str] | None,
@@ -40,7 +41,7 @@ def parse_args(doc: str, argv: list[str] | None,
     args = ap.parse_args(argv)
     if not args.duration_s > MIN_DURATION_S:
         ap.error(f"--duration-s {args.duration_s:g}: give a duration above {MIN_DURATION_S:g} s "
-                 "(the gait is measured after a 10-period transient)")
+                 "(the gait is measured after a transient of 10 rad, 1.6 motor periods)")
     return args
 
 
@@ -52,7 +53,8 @@ def step_gait(tau: np.ndarray, gap_a: np.ndarray, x_m: np.ndarray, pitch_rad: np
     touchdowns = tau[1:][~contact[:-1] & contact[1:]]
     late = tau > TRANSIENT_TAU
     return {"speed_cm_s": 100.0 * float(np.polyfit(tau[late] / omega_rad_s, x_m[late], 1)[0]),
-            **gait_stretches(tau, np.maximum(gap_a, 0.0), takeoffs, touchdowns),
+            **gait_stretches(tau, np.maximum(gap_a, 0.0), takeoffs, touchdowns,
+                             within_a=BED_HEIGHT_A),
             "tilt_deg": math.degrees(math.sqrt(2.0 * np.mean(pitch_rad[late] ** 2)))}
 
 

@@ -346,7 +346,7 @@ def _run_row(r: dict[str, Any]) -> str:
             f"{r['flat_share']:.3f} | {r['dent_max_a']:.3f} | {r['speed_cm_s']:.1f} | "
             f"{r['period1_periods']} | {r['period1_max_apex_a']:.2f} | {r['period2_periods']} | "
             f"{r['hops_per_period']:.2f} | {r['apex_max_a']:.2f} | {r['tilt_deg']:.2f} | "
-            f"{'yes' if o2_holds(r) else 'no'} |")
+            f"{'yes' if o2_holds(r) else 'no'} ({r['period1_within_periods']}) |")
 
 
 HEAD = ("| bed | V | seed | V_s (m/s) | phi (deg) | n | v_eps (cm/s) | dt (s) | in contact | "
@@ -420,7 +420,8 @@ def markdown(tables: list[list[dict[str, Any]]], fits: list[dict[str, Any]],
            "dt from timestep_for(V_s). phi none: no yield (the elastic Winkler bed). In "
            "contact / flat: shares of the steps after the transient with any / all points "
            "bearing; deepest dent: the bed surface's largest plastic depth at the end. O2: "
-           "its criterion on the run (a one-period run of >= 10 periods within 2 A).\n"]
+           "its criterion on the run (a one-period run of >= 10 periods with every hop "
+           "within 2 A; in brackets that run's length).\n"]
     for title, rows in zip(TITLES[:PLACEMENT_TABLE], tables[:PLACEMENT_TABLE], strict=True):
         out += [f"## {title}\n", HEAD, *(_run_row(r) for r in rows), ""]
     out += [f"## {TITLES[PLACEMENT_TABLE]}\n", "Poppy seeds at 5.5 V, the motor moved along "
@@ -446,7 +447,7 @@ def markdown(tables: list[list[dict[str, Any]]], fits: list[dict[str, Any]],
     for r in [tables[0][1], *fits]:
         out.append(f"| {r['alpha_x']:.4g} | {r['speed_cm_s']:.1f} | {r['period1_periods']} | "
                    f"{r['period1_max_apex_a']:.2f} | {r['tilt_deg']:.2f} | "
-                   f"{'yes' if o2_holds(r) else 'no'} |")
+                   f"{'yes' if o2_holds(r) else 'no'} ({r['period1_within_periods']}) |")
     if len(fits) == 1:
         within = abs(fits[0]["speed_cm_s"] / O1_SPEED_CM_S - 1.0) <= 0.1
         out.append(f"\nAt alpha_x = 0 the law is slower than {O1_SPEED_CM_S:g} cm/s, so no "

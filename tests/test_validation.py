@@ -15,17 +15,20 @@ import hopper_mj
 from hopper_core import estimates
 from hopper_core.metrics import TWO_PI, gait_stretches, longest_run, period_tops, top_changes
 from hopper_mj.experiments import validation as V
+from hopper_mj.experiments.observe import STRETCH_PERIODS, o2_holds
 
 
-def _synthetic(intervals: list[float], apex: float = 1.0, per: int = 50):
-    """A hop every ``intervals[k]`` periods: z a half-sine of height ``apex`` per flight."""
+def _synthetic(intervals: list[float], apex: float | list[float] = 1.0, per: int = 50):
+    """A hop every ``intervals[k]`` periods: z a half-sine of height ``apex`` (or ``apex[k]``)
+    per flight."""
     tau = np.linspace(0.0, TWO_PI * (sum(intervals) + 12), per * int(sum(intervals) + 12))
     starts = TWO_PI * (11 + np.concatenate([[0.0], np.cumsum(intervals)]))
     z = np.zeros_like(tau)
     ends = starts[1:] - 0.1
-    for a, b in zip(starts[:-1], ends, strict=True):
+    heights = np.broadcast_to(np.asarray(apex, dtype=float), (len(intervals),))
+    for a, b, h in zip(starts[:-1], ends, heights, strict=True):
         m = (tau > a) & (tau < b)
-        z[m] = apex * np.sin(np.pi * (tau[m] - a) / (b - a))
+        z[m] = h * np.sin(np.pi * (tau[m] - a) / (b - a))
     return tau, z, starts[:-1], ends
 
 
@@ -43,6 +46,20 @@ def test_gait_stretches_count_periods(pattern, p1, p2):
     assert g["apex_median_a"] == pytest.approx(1.0, rel=1e-3)
 
 
+def test_the_stretch_within_a_height_leaves_out_the_higher_hops():
+    # 30 hops one period apart, the 3rd to 5th at 2.5 A: the one-period run spans 29 periods
+    # (its highest hop 2.5 A); within 2 A, hops 6-30 span 24 periods and hops 1-2 one
+    heights = [1.0] * 2 + [2.5] * 3 + [1.0] * 25
+    tau, z, to, td = _synthetic([1.0] * 30, apex=heights)
+    g = gait_stretches(tau, z, to, td, within_a=2.0)
+    assert (g["period1_periods"], g["period1_within_periods"]) == (29, 24)
+    assert g["period1_max_apex_a"] == pytest.approx(2.5, rel=1e-3)
+    assert gait_stretches(tau, z, to, td)["period1_within_periods"] == 29  # no bound
+    assert o2_holds(g) and not o2_holds({**g, "period1_within_periods": STRETCH_PERIODS - 1})
+    # a bound below every hop leaves no stretch, whatever the one-period run
+    assert gait_stretches(tau, z, to, td, within_a=0.5)["period1_within_periods"] == 0
+
+
 def test_hops_below_the_visible_height_do_not_count():
     tau, z, to, td = _synthetic([1.0] * 20, apex=0.05)
     assert gait_stretches(tau, z, to, td)["n_hops"] == 0
@@ -50,7 +67,8 @@ def test_hops_below_the_visible_height_do_not_count():
 
 def _fake(speed: float, **extra: float) -> dict:
     m = {"speed_cm_s": speed, "gamma": 98.0, "n_hops": 10, "period1_periods": 0,
-         "period2_periods": 0, "period1_max_apex_a": math.nan, "apex_median_a": 1.0,
+         "period2_periods": 0, "period1_max_apex_a": math.nan, "period1_within_periods": 0,
+         "apex_median_a": 1.0,
          "apex_p90_a": 1.0, "apex_max_a": 1.0, "apex_cv": 0.1}
     m.update(extra)
     return m
@@ -138,7 +156,7 @@ def _scan_of(**per_scale: dict) -> dict:
     for s in L.SUCTION_SCALES:
         for b in V.GRANULAR:
             m = _fake(10.0, gamma=37.0, tilt_amplitude_deg=0.2, period1_periods=100,
-                      period1_max_apex_a=1.0)
+                      period1_max_apex_a=1.0, period1_within_periods=100)
             m.update(per_scale.get(f"{b}_x{s:g}", {}))
             res[f"{b}_x{s:g}"] = {"3d": m, "2d": dict(m)}
     return res
@@ -153,8 +171,10 @@ def test_suction_scan_verdicts_apply_the_scorecards_criteria():
                    poppy_x1={"tilt_amplitude_deg": 0.99},
                    **{"cornmeal_x0.5": {"period2_periods": 9},      # O4 just missed
                       "millet_x0.5": {"apex_max_a": reach},          # O10 just met
-                      "poppy_x0.5": {"period1_periods": 9},          # O2 (3 V) missed
-                      "poppy_x0.35": {"period1_max_apex_a": 2.01},   # O2: hops above 2 A
+                      "poppy_x0.5": {"period1_periods": 9,           # O2 (3 V) missed
+                                     "period1_within_periods": 9},
+                      "poppy_x0.35": {"period1_max_apex_a": 2.01,    # O2: hops above 2 A
+                                      "period1_within_periods": 9},  # break the stretch
                       "millet_x0.35": {"tilt_amplitude_deg": 1.0}})  # O5 (3 V) missed
     v = L.verdicts(res, "3d")
     assert v[1.0] == {"O2 (3 V)": True, "O4": True, "O10": False, "O5 (3 V)": True}
@@ -204,6 +224,7 @@ def test_motor_scan_verdicts_apply_the_scorecards_criteria():
         for b in V.GRANULAR:
             res[f"{b}_dc{t:g}"] = {"3d": _fake(10.0, gamma=30.0, tilt_amplitude_deg=0.2,
                                                period1_periods=100, period1_max_apex_a=1.0,
+                                               period1_within_periods=100,
                                                frequency_hz=160.0)}
     first, last = L.STALL_TORQUES_N_M[0], L.STALL_TORQUES_N_M[-1]
     res[f"cornmeal_dc{first:g}"]["3d"]["period2_periods"] = 10    # O4 just met

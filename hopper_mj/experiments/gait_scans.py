@@ -28,6 +28,7 @@ from typing import Any
 
 from hopper_core import estimates
 from hopper_mj.experiments.observe import (
+    BED_HEIGHT_A,
     DURATION_S,
     GRANULAR,
     LONG_JUMP_FRACTION,
@@ -94,10 +95,12 @@ def patch_markdown(res: dict[str, dict[str, Any]]) -> str:
              f"{HopperParams().winkler_points} x {HopperParams().winkler_points}). Per n: the "
              "grid's second moment over the whole base's (its share of a uniform suction's "
              "resistance to pitching), then per bed speed (cm/s), the longest one-period run "
-             "(periods), its highest hop (A), hops per period, tilt amplitude (deg) and "
+             "(periods), its highest hop (A), the longest one-period run with every hop "
+             f"within {BED_HEIGHT_A:g} A (periods), hops per period, tilt amplitude (deg) and "
              "whether O2's criterion holds.", "",
              "| n | second moment | " + " | ".join(
-                 f"{b}: speed, run, hop, per period, tilt, O2" for b in FAST_BEDS) + " |",
+                 f"{b}: speed, run, hop, within, per period, tilt, O2" for b in FAST_BEDS)
+             + " |",
              "|---" * (2 + len(FAST_BEDS)) + "|"]
     holds: dict[str, list[int]] = {b: [] for b in FAST_BEDS}
     for n in PATCHES_PER_SIDE:
@@ -108,7 +111,8 @@ def patch_markdown(res: dict[str, dict[str, Any]]) -> str:
             if ok:
                 holds[b].append(n)
             cells.append(f"{m['speed_cm_s']:.1f}, {m['period1_periods']}, "
-                         f"{m['period1_max_apex_a']:.2f}, {m['hops_per_period']:.2f}, "
+                         f"{m['period1_max_apex_a']:.2f}, {m['period1_within_periods']}, "
+                         f"{m['hops_per_period']:.2f}, "
                          f"{m['tilt_amplitude_deg']:.2f}, {'yes' if ok else 'no'}")
         share = rocking_moment_share(res[f"{FAST_BEDS[0]}_p{n}"]["params"])
         lines.append(f"| {n} | {share:.4f} | " + " | ".join(cells) + " |")
@@ -130,11 +134,13 @@ def bed_markdown(res: dict[str, dict[str, Any]]) -> str:
              "shear-wave speed V_s (hopper_mj.experiments.gait_scans). Per V_s: Lysmer's "
              "solref time constant, the bed's relaxation time c / k in motor periods, the "
              "timestep, then per bed "
-             "the longest one-period run (periods), its highest hop (A), hops per period, "
-             "the median change of the LED's loop top from one period to the next (A), "
+             "the longest one-period run (periods), its highest hop (A), the longest "
+             f"one-period run with every hop within {BED_HEIGHT_A:g} A (periods), hops per "
+             "period, the median change of the LED's loop top from one period to the next (A), "
              "tilt amplitude (deg) and whether O2's criterion holds.", "",
              "| V_s (m/s) | timeconst (s) | c / k (periods) | dt (s) | "
-             + " | ".join(f"{b}: run, hop, per period, LED, tilt, O2" for b in FAST_BEDS)
+             + " | ".join(f"{b}: run, hop, within, per period, LED, tilt, O2"
+                          for b in FAST_BEDS)
              + " |",
              "|---" * (4 + len(FAST_BEDS)) + "|"]
     stiffest = {}
@@ -147,6 +153,7 @@ def bed_markdown(res: dict[str, dict[str, Any]]) -> str:
             if ok:
                 stiffest[b] = v
             cells.append(f"{m['period1_periods']}, {m['period1_max_apex_a']:.2f}, "
+                         f"{m['period1_within_periods']}, "
                          f"{m['hops_per_period']:.2f}, {m['led_top_change_a']:.2f}, "
                          f"{m['tilt_amplitude_deg']:.2f}, {'yes' if ok else 'no'}")
         lines.append(f"| {v:g} | {p.bed_contact.timeconst_s:.3g} | "
@@ -175,8 +182,8 @@ def suction_scan(*, duration_s: float = DURATION_S, progress: bool = True
 
 def _criteria_3v(runs: dict[str, dict[str, Any]], reach_a: float, model: str
                  ) -> dict[str, bool]:
-    """Whether the 3 V criteria hold for one bed -> measurements set: O2 at 3 V (every bed's
-    one-period run >= 10 periods, its hops <= 2 A), O4 (cornmeal's two-period run >= 10
+    """Whether the 3 V criteria hold for one bed -> measurements set: O2 at 3 V (on every bed
+    a one-period run of >= 10 periods with every hop <= 2 A), O4 (cornmeal's two-period run >= 10
     periods), O10 (the highest hop of the three >= half of ``reach_a`` = A Gamma / 2) and,
     in 3D, O5 at 3 V (every tilt amplitude below 1 deg)."""
     v = {"O2 (3 V)": all(o2_holds(m) for m in runs.values()),
@@ -218,7 +225,8 @@ def suction_markdown(res: dict[str, dict[str, Any]]) -> str:
              f"Poppy seeds, cornmeal and millet at {VOLTAGE_V:g} V with alpha_z scaled from the "
              "law's value down (h follows), free joint, seed 0 "
              "(hopper_mj.experiments.gait_scans). Per bed: alpha_z, then 3D / 2D: speed "
-             "(cm/s), longest one-period run and two-period run (periods), highest hop (A); "
+             "(cm/s), longest one-period run (in brackets: with every hop within "
+             f"{BED_HEIGHT_A:g} A) and two-period run (periods), highest hop (A); "
              "3D tilt amplitude (deg). O10 asks a hop of "
              f"{LONG_JUMP_FRACTION * reach:.1f} A.", "",
              "| scale | bed | alpha_z | speed | one-period run | two-period run | highest hop "
@@ -230,7 +238,8 @@ def suction_markdown(res: dict[str, dict[str, Any]]) -> str:
             lines.append(
                 f"| {s:g} | {b} | {r['params'].resolved_alpha_z:.3g} | "
                 f"{m3['speed_cm_s']:.1f} / {m2['speed_cm_s']:.1f} | "
-                f"{m3['period1_periods']} / {m2['period1_periods']} | "
+                f"{m3['period1_periods']} ({m3['period1_within_periods']}) / "
+                f"{m2['period1_periods']} ({m2['period1_within_periods']}) | "
                 f"{m3['period2_periods']} / {m2['period2_periods']} | "
                 f"{m3['apex_max_a']:.2f} / {m2['apex_max_a']:.2f} | "
                 f"{m3['tilt_amplitude_deg']:.2f} |")
@@ -277,8 +286,9 @@ def motor_markdown(res: dict[str, dict[str, Any]]) -> str:
              "(torque = stall torque x (1 - rate / omega), free-running at the paper's "
              "frequency) instead of the constant drive, free joint, seed 0 "
              "(hopper_mj.experiments.gait_scans; 3D only). Per stall torque and bed: the "
-             "motor's mean frequency on the bed (Hz), speed (cm/s), longest one-period and "
-             "two-period runs (in the motor's own periods), highest hop (A), tilt amplitude "
+             "motor's mean frequency on the bed (Hz), speed (cm/s), longest one-period run "
+             f"(in brackets: with every hop within {BED_HEIGHT_A:g} A) and two-period run (in "
+             "the motor's own periods), highest hop (A), tilt amplitude "
              f"(deg). O10 asks a hop of {LONG_JUMP_FRACTION * reach:.1f} A.", "",
              "| stall torque (N m) | bed | frequency | speed | one-period run | "
              "two-period run | highest hop | tilt |", "|---|---|---|---|---|---|---|---|"]
@@ -286,7 +296,8 @@ def motor_markdown(res: dict[str, dict[str, Any]]) -> str:
         for b in GRANULAR:
             m = res[_motor_name(b, t)]["3d"]
             lines.append(f"| {t:g} | {b} | {m['frequency_hz']:.1f} | {m['speed_cm_s']:.1f} | "
-                         f"{m['period1_periods']} | {m['period2_periods']} | "
+                         f"{m['period1_periods']} ({m['period1_within_periods']}) | "
+                         f"{m['period2_periods']} | "
                          f"{m['apex_max_a']:.2f} | {m['tilt_amplitude_deg']:.2f} |")
     lines += ["", "- " + _verdict_summary(motor_verdicts(res), "stall torques (N m)"), ""]
     return "\n".join(lines)

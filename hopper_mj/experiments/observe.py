@@ -33,8 +33,8 @@ LONG_JUMP_FRACTION = 0.5  # the longest jump reaches at least half of A Gamma / 
 
 def o2_holds(m: dict[str, Any]) -> bool:
     """O2's criterion on one run's measurements: a one-period stretch of at least
-    STRETCH_PERIODS periods whose hops stay within BED_HEIGHT_A of the bed."""
-    return m["period1_periods"] >= STRETCH_PERIODS and m["period1_max_apex_a"] <= BED_HEIGHT_A
+    STRETCH_PERIODS periods whose every hop stays within BED_HEIGHT_A of the bed."""
+    return m["period1_within_periods"] >= STRETCH_PERIODS
 
 
 def measure_3d(t: Trajectory) -> dict[str, Any]:
@@ -46,7 +46,7 @@ def measure_3d(t: Trajectory) -> dict[str, Any]:
     m = t.metrics()
     a, w = t.params.amplitude_m, t.omega_rad_s
     g = gait_stretches(t.tau, np.maximum(t.gap_m, 0.0) / a, w * t.takeoff_s,
-                       w * t.touchdown_s)
+                       w * t.touchdown_s, within_a=BED_HEIGHT_A)
     led = top_changes(period_tops(t.tau, t.led_pos_m[:, 2] / a))
     late = t.tau > TRANSIENT_TAU
     roll, pitch, yaw = attitude_deg(t.quat[late])
@@ -64,7 +64,7 @@ def measure_2d(p: HopperParams, duration_s: float) -> dict[str, Any]:
     parameters, for ``duration_s``."""
     rp = reduced_params_for(p)
     tr = integrate.simulate(rp, periods=duration_s * p.resolved_frequency_hz)
-    g = gait_stretches(tr.tau, tr.z, tr.takeoffs, tr.touchdowns)
+    g = gait_stretches(tr.tau, tr.z, tr.takeoffs, tr.touchdowns, within_a=BED_HEIGHT_A)
     speed = float(tr.mean_speed()) * p.amplitude_m * p.omega_rad_s * 100.0
     return {"speed_cm_s": speed, "gamma": rp.gamma, **g}
 

@@ -147,18 +147,22 @@ def _o2(res: dict) -> Row:
     def fmt(m: dict[str, Any]) -> str:
         led = (f"; LED loop tops change {m['led_top_change_a']:.2f} A a period"
                if "led_top_change_a" in m else "")
-        return (f"{m['period1_periods']} periods, max {_fmt(m['period1_max_apex_a'], '.2f')} A "
-                f"({m['hops_per_period']:.2f} hops per period{led})")
+        return (f"{m['period1_within_periods']} periods (one-period run "
+                f"{m['period1_periods']}, max {_fmt(m['period1_max_apex_a'], '.2f')} A; median "
+                f"hop {m['apex_median_a']:.2f} A; {m['hops_per_period']:.2f} hops per "
+                f"period{led})")
 
     return Row("O2", "stretches of one touchdown per motor period within ~2 A of the bed, on "
                "each granular bed at 3 V and 5.5 V", "Sec. 2, 2.1, Fig. wiggle",
-               f"longest run of lift-offs one period apart (hops >= {VISIBLE_HOP_A} A) and "
-               "its highest hop", f">= {STRETCH_PERIODS} periods, highest hop <= "
-               f"{BED_HEIGHT_A:g} A, in all six runs",
+               f"longest run of lift-offs one period apart with every hop within "
+               f"{BED_HEIGHT_A:g} A (hops >= {VISIBLE_HOP_A} A count); beside it the longest "
+               "one-period run, its highest hop and the median hop",
+               f">= {STRETCH_PERIODS} periods in all six runs",
                _side(res, names, "3d", fmt), _side(res, names, "2d", fmt),
                all(o2_holds(res[n]["3d"]) for n in names),
-               {n: {k: res[n][m][k] for k in ("period1_periods", "period1_max_apex_a")}
-                for n in names for m in ("3d",)})
+               {n: {k: res[n]["3d"][k] for k in ("period1_within_periods", "period1_periods",
+                                                 "period1_max_apex_a", "apex_median_a")}
+                for n in names})
 
 
 def _o3(res: dict) -> Row:
