@@ -127,15 +127,16 @@ def suction_coefficients(*, substrate: str, length_m: float, width_m: float, mas
                          base_holes_per_side: int = 0, base_hole_diameter_m: float = 1e-3,
                          base_roughness_m: float = 100e-6,
                          ambient_pressure_pa: float = AMBIENT_PRESSURE_PA,
-                         ) -> SuctionCoefficients:
+                         slope_factor: float = 1.0) -> SuctionCoefficients:
     """The suction of this base on this bed: alpha_0 and h of Eq. (z3), from the paths above.
 
     Beds whose air flows through them (``Substrate.air_path == "bed"``) take alpha_bed from
-    Table 2's S (Eq. alphaz_meas) times :func:`bed_compressibility_factor`; there the
-    measured S already holds the paths between the grain tops, and holes in the base are
-    refused. An impermeable plate ("gap", glass: Table 2's S is of a 0.1 mm spacer, not of a
-    base on it) has the film down to ``base_roughness_m``; a perforated plate ("holes") adds
-    its holes (:data:`PERFORATED_PLATE`); ``base_holes_per_side`` n > 0 pokes n x n holes of
+    Table 2's S times ``slope_factor`` (the paper puts +-15 % on S; Eq. alphaz_meas) times
+    :func:`bed_compressibility_factor`; there the measured S already holds the paths between
+    the grain tops, and holes in the base are refused. An impermeable plate ("gap", glass:
+    Table 2's S is of a 0.1 mm spacer, not of a base on it) has the film down to
+    ``base_roughness_m``; a perforated plate ("holes") adds its holes
+    (:data:`PERFORATED_PLATE`); ``base_holes_per_side`` n > 0 pokes n x n holes of
     ``base_hole_diameter_m`` through the base's ``thickness_m``.
     """
     s = paper.substrate(substrate)
@@ -149,8 +150,9 @@ def suction_coefficients(*, substrate: str, length_m: float, width_m: float, mas
                              f"{substrate!r}: holes in the base are modelled on solid plates "
                              "(glass, perforated); on a granular bed Table 2's S holds the "
                              "paths between the grain tops; use 0")
-        kappa = permeability_m2(s.slope_m_s_pa)
-        alpha_bed = alpha_z_from_slope(s.slope_m_s_pa, length_m=length_m, **common)
+        slope = s.slope_m_s_pa * check_real("slope_factor", slope_factor, lo=0, lo_open=True)
+        kappa = permeability_m2(slope)
+        alpha_bed = alpha_z_from_slope(slope, length_m=length_m, **common)
         alpha_bed *= bed_compressibility_factor(
             kappa_m2=kappa, depth_m=BED_PRESSURE_DEPTH_FRACTION * length_m,
             frequency_hz=frequency_hz, ambient_pressure_pa=ambient_pressure_pa)

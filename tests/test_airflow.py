@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -10,7 +11,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from hopper_core import airflow, paper
-from hopper_core.estimates import alpha_z_from_slope, angular_frequency
+from hopper_core.estimates import alpha_z_from_slope, angular_frequency, permeability_m2
 from hopper_core.suction import suction_cutoff
 
 BASE = dict(length_m=0.04, width_m=0.04, mass_kg=1.4e-3, frequency_hz=285.0,
@@ -102,3 +103,24 @@ def test_glass_holes_and_vacuum():
     assert vac.alpha_film == atm.alpha_film  # viscosity does not depend on pressure
     plate = airflow.suction_coefficients(substrate="perforated", **BASE)
     assert plate.alpha_0 < 0.1 * atm.alpha_0  # its 64 holes of 2 mm
+
+
+def test_the_slope_factor_scales_the_beds_darcy_path_only():
+    """S times f: Eq. (alphaz_meas) gives alpha_bed ~ 1/S times the pore gas's share at the
+    permeability f kappa; the film and a solid plate keep theirs."""
+    def share(bed: str, f: float) -> float:
+        return airflow.bed_compressibility_factor(
+            kappa_m2=permeability_m2(f * paper.substrate(bed).slope_m_s_pa),
+            depth_m=airflow.BED_PRESSURE_DEPTH_FRACTION * BASE["length_m"],
+            frequency_hz=BASE["frequency_hz"], ambient_pressure_pa=airflow.AMBIENT_PRESSURE_PA)
+
+    for bed, f in itertools.product(("cornmeal", "millet"), (0.85, 1.15)):
+        one = airflow.suction_coefficients(substrate=bed, **BASE)
+        c = airflow.suction_coefficients(substrate=bed, slope_factor=f, **BASE)
+        assert c.alpha_bed * f / share(bed, f) == pytest.approx(one.alpha_bed / share(bed, 1.0),
+                                                                rel=1e-12)
+        assert c.alpha_film == one.alpha_film
+        glass = airflow.suction_coefficients(substrate="glass", slope_factor=f, **BASE)
+        assert glass == airflow.suction_coefficients(substrate="glass", **BASE)
+    with pytest.raises(ValueError, match="slope_factor=0"):
+        airflow.suction_coefficients(substrate="millet", slope_factor=0.0, **BASE)

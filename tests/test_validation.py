@@ -129,6 +129,37 @@ def test_sensitivity_tables_give_each_values_verdicts_and_count():
     assert "| 0.022 | 26.8 cm/s | no | yes | yes | yes | yes | yes | yes | no | no | no | 6 |" in ax
 
 
+def test_slope_table_names_o2s_shortest_stretch():
+    """The S table: per factor the verdicts, O1's speed and the O2 run with the shortest
+    stretch within 2 A (its length and median hop)."""
+    def with_o2(rows: list, runs: dict) -> list:
+        o2 = {n: {"period1_within_periods": k, "apex_median_a": h} for n, (k, h) in runs.items()}
+        return [dataclasses.replace(r, numbers=o2) if r.key == "O2" else r for r in rows]
+
+    default = with_o2(_rows([True] + [False] * 9), {"poppy_5.5v": (563, 1.89),
+                                                    "millet_5.5v": (0, 2.06)})
+    low = with_o2(_rows([True] * 2 + [False] * 8, "27.6 cm/s"),
+                  {"poppy_5.5v": (563, 1.74), "millet_5.5v": (562, 1.94)})
+    doc = V.markdown(default, quick=False, command="c",
+                     slope_sensitivity={1.0: default, 0.85: low})
+    table = doc.split("## Across the measured S")[1].split("## What it does not reproduce")[0]
+    assert ("| 0.85 | 27.6 cm/s; 562 periods (millet_5.5v, median hop 1.94 A) | yes | yes | "
+            "no | no | no | no | no | no | no | no | 2 |") in table
+    assert "| 1 | 28.7 cm/s; 0 periods (millet_5.5v, median hop 2.06 A) | yes | no |" in table
+
+
+def test_the_darcy_slope_factor_scales_the_granular_suction():
+    """HopperParams passes the factor to the bed's Darcy path (its closed form: test_airflow)."""
+    for bed in V.GRANULAR:
+        p, one = V.HopperParams(substrate=bed, darcy_slope_factor=0.85), V.HopperParams(
+            substrate=bed)
+        assert p.resolved_alpha_z == p.suction.alpha_bed > one.resolved_alpha_z
+        assert p.resolved_alpha_z * 0.85 == pytest.approx(one.resolved_alpha_z, rel=3e-3)
+    with pytest.raises(ValueError,
+                       match=r"^darcy_slope_factor=0.0 is outside the valid range \[0.1, 10\]"):
+        V.HopperParams(darcy_slope_factor=0.0)
+
+
 def test_seed_table_counts_only_rows_that_pass_at_every_seed():
     """A row whose verdict changes with the seed is named, its failing seeds' numbers
     given, and left out of the robust count; the seed-0 count stays the headline."""

@@ -58,6 +58,9 @@ COMMAND = "hopper-mj validate"
 # alpha_x is fitted (the only fitted number): the scorecard is also run across the fits'
 # range, from no drag (the air's shear alone gives ~4e-5) to the paper's own 2D fit.
 ALPHA_X_SENSITIVITY = (0.0, 0.313)
+# The paper puts +-15 % on its measured S (Table 2's note): the scorecard is also run with
+# every granular bed's S at both ends (alpha_z ~ 1 / S and h follow; solid plates keep theirs).
+SLOPE_FACTORS = (0.85, 1.15)
 # The start's seeded jitter (1e-3 rad of rotor phase, 1 um of height) is far below what the
 # paper controls, so a verdict that changes with the seed is chance: the scorecard is also
 # run at the stability table's other seeds, and a row is robust only if it passes at each.
@@ -391,6 +394,15 @@ def _cell(s: str) -> str:
     return s.replace("|", "/")
 
 
+def _o1_o2_cell(rows: Sequence[Row]) -> str:
+    """O1's speed and O2's shortest stretch within BED_HEIGHT_A over its runs (and which)."""
+    o1 = next(r for r in rows if r.key == "O1")
+    runs = next(r for r in rows if r.key == "O2").numbers
+    worst = min(runs, key=lambda n: runs[n]["period1_within_periods"])
+    return (f"{o1.result_3d}; {runs[worst]['period1_within_periods']} periods ({worst}, "
+            f"median hop {runs[worst]['apex_median_a']:.2f} A)")
+
+
 def _verdict_table(rows: Sequence[Row], by_value: dict[float, list[Row]] | dict[int, list[Row]],
                    heads: tuple[str, str], second: Callable[[float], str]) -> list[str]:
     """One line per value of a varied parameter: the value, one more cell, every
@@ -410,7 +422,8 @@ def markdown(rows: Sequence[Row], *, quick: bool, command: str,
              fits: Sequence[tuple[str, str]] | None = None,
              scans: dict[str, dict[str, dict[str, Any]]] | None = None,
              by_seed: dict[int, list[Row]] | None = None,
-             design_seeds: dict[str, dict[int, dict[str, Any]]] | None = None) -> str:
+             design_seeds: dict[str, dict[int, dict[str, Any]]] | None = None,
+             slope_sensitivity: dict[float, list[Row]] | None = None) -> str:
     """docs/validation.md: the rows, the pass count, what is missed (computed text only);
     ``by_seed`` (seed 0's rows among them) adds the verdicts at each seed, ``design_seeds``
     the design scans' ("venting", "placement") from each seed."""
@@ -484,6 +497,15 @@ def markdown(rows: Sequence[Row], *, quick: bool, command: str,
         lines += _verdict_table(rows, alpha_x_sensitivity, ("alpha_x", "O1 speed"),
                                 lambda a: next(r.result_3d for r in alpha_x_sensitivity[a]
                                                if r.key == "O1"))
+    if slope_sensitivity:
+        lines += ["", "## Across the measured S", "",
+                  "The same scorecard with every granular bed's S (Table 2) times the "
+                  "factors of validation.SLOPE_FACTORS, the paper's +-15 % on it (alpha_z ~ 1 "
+                  "/ S and h follow; the solid plates' suction is their film's and does not "
+                  "change); O1's speed and O2's shortest stretch within "
+                  f"{BED_HEIGHT_A:g} A of its six runs beside:", ""]
+        lines += _verdict_table(rows, slope_sensitivity, ("S factor", "O1 speed; O2 stretch"),
+                                lambda f: _o1_o2_cell(slope_sensitivity[f]))
     if fits:
         lines += ["", "## alpha_x, fitted once", "", "| fit | alpha_x |", "|---|---|"]
         lines += [f"| {what} | {value} |" for what, value in fits]
@@ -528,8 +550,8 @@ def write_scorecard(out_dir: str | Path = "docs", *, quick: bool = False, force:
                     command: str = COMMAND, progress: bool = True) -> Path:
     """Run :func:`scorecard` and write OUT/validation.md and OUT/validation.md.json.
 
-    Unless ``quick``, also at the ends of compliance.SHEAR_WAVE_SPEED_RANGE_M_S and at
-    :data:`ALPHA_X_SENSITIVITY`, with the alpha_x fits, the gait scans
+    Unless ``quick``, also at the ends of compliance.SHEAR_WAVE_SPEED_RANGE_M_S, at
+    :data:`ALPHA_X_SENSITIVITY` and at :data:`SLOPE_FACTORS`, with the alpha_x fits, the gait scans
     (:mod:`hopper_mj.experiments.gait_scans`) and the design scans
     (:mod:`hopper_mj.experiments.design_scans`).
     """
@@ -539,6 +561,7 @@ def write_scorecard(out_dir: str | Path = "docs", *, quick: bool = False, force:
     t0 = time.perf_counter()
     rows = scorecard(quick=quick, progress=progress)
     sens, sens_alpha_x, fits, scans, by_seed, design_seeds = None, None, None, None, None, None
+    sens_slope = None
     if not quick:
         by_seed = {s: rows if s == 0 else scorecard(progress=progress, seed=s) for s in SEEDS}
         fits = alpha_x_fits()
@@ -559,11 +582,15 @@ def write_scorecard(out_dir: str | Path = "docs", *, quick: bool = False, force:
         sens_alpha_x = {a: scorecard(quick=quick, progress=progress, overrides={"alpha_x": a})
                         for a in ALPHA_X_SENSITIVITY}
         sens_alpha_x[HopperParams().alpha_x] = rows
+        sens_slope = {f: scorecard(progress=progress, overrides={"darcy_slope_factor": f})
+                      for f in SLOPE_FACTORS}
+        sens_slope[HopperParams().darcy_slope_factor] = rows
     out.mkdir(parents=True, exist_ok=True)
     atomic_write_bytes(path, markdown(rows, quick=quick, command=command, sensitivity=sens,
                                       alpha_x_sensitivity=sens_alpha_x, fits=fits,
                                       scans=scans, by_seed=by_seed,
-                                      design_seeds=design_seeds).encode())
+                                      design_seeds=design_seeds,
+                                      slope_sensitivity=sens_slope).encode())
     write_sidecar(path, {"command": command, "quick": quick,
                          "wall_s": time.perf_counter() - t0, **provenance(),
                          "rows": [dataclasses.asdict(r) for r in rows],
@@ -593,5 +620,7 @@ def write_scorecard(out_dir: str | Path = "docs", *, quick: bool = False, force:
                          "sensitivity": {str(v): [dataclasses.asdict(r) for r in rs]
                                          for v, rs in (sens or {}).items()},
                          "alpha_x_sensitivity": {str(a): [dataclasses.asdict(r) for r in rs]
-                                                 for a, rs in (sens_alpha_x or {}).items()}})
+                                                 for a, rs in (sens_alpha_x or {}).items()},
+                         "slope_sensitivity": {str(f): [dataclasses.asdict(r) for r in rs]
+                                               for f, rs in (sens_slope or {}).items()}})
     return path

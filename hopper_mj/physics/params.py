@@ -102,7 +102,9 @@ class HopperParams:
     Suction and drag (Eqs. az, ax, z3): ``alpha_z`` and the cutoff height ``h_m`` (units of
     A) None: derived (:attr:`suction`) from the bed, ``base_holes_per_side`` n (n x n holes
     of ``base_hole_diameter_m`` through the base), ``base_roughness_m`` (the film's least gap
-    on an impermeable plate) and ``ambient_pressure_pa``; ``alpha_x``; ``cutoff`` law
+    on an impermeable plate), ``ambient_pressure_pa`` and ``darcy_slope_factor`` (a granular
+    bed's Table 2 S times this: the paper puts +-15 % on S; no effect on solid plates, whose
+    suction is the film's); ``alpha_x``; ``cutoff`` law
     ("cubic" Eq. z3, default, or the paper's "exp" Eq. az); ``aero_patches`` per side of the
     base (n x n patches; 6: with the pressure field the gait on 6 x 6 patches is that on
     8 x 8 to 1 % in speed and 0.01 deg in tilt at half the cost, docs/validation.md "O2 ...
@@ -172,6 +174,7 @@ class HopperParams:
     base_hole_diameter_m: float = 1.0e-3
     base_roughness_m: float = 100e-6
     ambient_pressure_pa: float = airflow.AMBIENT_PRESSURE_PA
+    darcy_slope_factor: float = 1.0
     aero: bool = True
     aero_patches: int = 6
     suction_model: str | None = None
@@ -247,6 +250,7 @@ class HopperParams:
         if self.alpha_z is not None:
             check_real("alpha_z", self.alpha_z, lo=0, hi=1e3)
         check_real("alpha_x", self.alpha_x, lo=0, hi=1e3)
+        check_real("darcy_slope_factor", self.darcy_slope_factor, lo=0.1, hi=10.0)
         if self.h_m is not None:
             check_real("h_m", self.h_m, lo=0, lo_open=True, hi=1e3)
         check_choice("cutoff", self.cutoff, CUTOFFS)
@@ -529,7 +533,8 @@ class HopperParams:
             frequency_hz=self.resolved_frequency_hz, amplitude_m=self.amplitude_m,
             thickness_m=self.platform_thickness_m, base_holes_per_side=self.base_holes_per_side,
             base_hole_diameter_m=self.base_hole_diameter_m,
-            base_roughness_m=self.base_roughness_m, ambient_pressure_pa=self.ambient_pressure_pa)
+            base_roughness_m=self.base_roughness_m, ambient_pressure_pa=self.ambient_pressure_pa,
+            slope_factor=self.darcy_slope_factor)
 
     @property
     def resolved_alpha_z(self) -> float:
