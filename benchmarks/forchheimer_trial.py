@@ -41,7 +41,7 @@ from trial_common import command_line, finish, parse_args, run_parallel
 
 from hopper_core import airflow, paper
 from hopper_core.estimates import permeability_m2
-from hopper_mj.experiments.observe import BED_HEIGHT_A, GRANULAR, STRETCH_PERIODS
+from hopper_mj.experiments.observe import BED_HEIGHT_A, GRANULAR, STRETCH_PERIODS, o2_holds
 from hopper_mj.physics import aero, pressure_field
 from hopper_mj.physics.params import HopperParams
 from hopper_mj.physics.surface import height_above_bed_m
@@ -114,16 +114,16 @@ def run(case: tuple[str, float, str, float]) -> dict[str, Any]:
     """One run: (substrate, voltage, constants' label or "none", duration)."""
     substrate, voltage_v, label, duration_s = case
     terms: dict[int, Forchheimer] = {}
-    u_f = None if label == "none" else forchheimer_speed_m_s(substrate, CONSTANTS[label])
+    u_f = math.inf if label == "none" else forchheimer_speed_m_s(substrate, CONSTANTS[label])
 
     def extra(law: aero.AeroLaw, m: mujoco.MjModel, d: mujoco.MjData) -> None:
         if id(law) not in terms:
-            terms[id(law)] = Forchheimer(law, u_f)  # type: ignore[arg-type]
+            terms[id(law)] = Forchheimer(law, u_f)
         terms[id(law)].apply(law, m, d)
 
     r = tilt_film_trial.run_case(substrate, voltage_v, model_overrides(), 1.0,
                                  duration_s=duration_s, seed=SEED,
-                                 extra=None if u_f is None else extra)
+                                 extra=None if math.isinf(u_f) else extra)
     return {"substrate": substrate, "voltage_v": voltage_v, "constants": label,
             "u_f_m_s": u_f, **r}
 
@@ -162,7 +162,7 @@ def markdown(rows: list[dict[str, Any]], duration_s: float, command: str) -> str
             "(A) | within 2 A (periods) | median hop (A) | tilt (deg) | O2 |",
             "|---" * 10 + "|"]
     for r in rows:
-        ok = r["period1_within_periods"] >= STRETCH_PERIODS
+        ok = o2_holds(r)
         out.append(f"| {r['constants']} | {r['substrate']} | {r['voltage_v']:g} | "
                    f"{r['speed_cm_s']:.1f} | {r['period1_periods']} | "
                    f"{r['period1_max_apex_a']:.2f} | {r['period1_within_periods']} | "
